@@ -1,0 +1,13 @@
+# The engine library (everything but the command line) and the creepdem executable.
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(creepdem_core STATIC ${CORE_SOURCES})
+target_include_directories(creepdem_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(creepdem_core
+  PUBLIC Eigen3::Eigen fmt::fmt yaml-cpp OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES} ${CMAKE_DL_LIBS}
+  PRIVATE creepdem_warnings)
+target_include_directories(creepdem_core PUBLIC ${HDF5_C_INCLUDE_DIRS})
+
+file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(creepdem ${CLI_SOURCES})
+target_link_libraries(creepdem PRIVATE creepdem_core CLI11::CLI11 creepdem_warnings)
+install(TARGETS creepdem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,37 @@
+// The creepdem command line: one executable, one subcommand per job. Each subcommand lives in its own
+// file (cmd_*.cpp) and registers itself here.
+#include "commands.hpp"
+
+#include <creepdem/errors.hpp>
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+
+int main(int argc, char** argv) {
+  CLI::App app{"creepdem: discrete element creep tests of asphalt mixtures"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("creepdem ") + creepdem::cli::version());
+  creepdem::cli::Common common;
+  app.add_option("--plugin-path", common.plugin_path, "extra folder(s) to search for plugins")
+      ->type_name("DIR")
+      ->take_all();
+  std::vector<std::function<int()>> actions;
+  creepdem::cli::register_commands(app, common, actions);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    for (auto* sub : app.get_subcommands())
+      for (size_t k = 0; k < actions.size(); ++k)
+        if (sub->get_name() == creepdem::cli::command_name(k)) return actions[k]();
+    return 1;
+  } catch (const creepdem::Error& e) {
+    fmt::print(stderr, "creepdem: error: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "creepdem: internal error: {}\n", e.what());
+    return 3;
+  }
+}

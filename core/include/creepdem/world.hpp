@@ -1,0 +1,215 @@
+// The simulation state and its time step: particles, clumps, walls, contacts, and the clock.
+//
+// Everything is SI. Particles are stored as a structure of arrays (one std::vector per field) so the
+// hot loops stream through memory. Contacts live in a pair list built by the broad phase (neighbor.cpp)
+// and carry their history across rebuilds; the force loop is in forces.cpp, the integrator in
+// integrate.cpp, rigid clumps in clumps.cpp.
+#pragma once
+#include <creepdem/plugin_abi.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace creepdem {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Quat = Eigen::Quaterniond;
+
+enum Phase : uint8_t { kAggregate = 0, kMortar = 1, kPhaseCount = 2 };
+const char* phase_name(int phase);
+
+// Structure of arrays: particle p is element p of every vector.
+struct Particles {
+  std::vector<Vec3> pos, vel, force, omega, torque;
+  std::vector<double> radius, mass, inertia;  // inertia: scalar moment of a free sphere, kg m^2
+  std::vector<uint8_t> phase;
+  std::vector<int32_t> group;  // user grouping (e.g. aggregate id); -1 none
+  std::vector<int32_t> clump;  // clump index, or -1 for a free sphere
+  std::vector<uint8_t> fixed;  // 1: not integrated (held in place)
+
+  size_t size() const { return radius.size(); }
+  // Adds a sphere of density rho; returns its index.
+  int32_t add_sphere(const Vec3& x, double r, double rho, uint8_t phase, int32_t group = -1);
+  // Removes the particles whose flag is set, compacting every array. Returns old->new index map (-1 removed).
+  std::vector<int32_t> remove_if(const std::vector<uint8_t>& remove);
+  void clear_forces();
+};
+
+// A rigid body made of overlapping member spheres (an irregular aggregate).
+struct Clump {
+  std::vector<int32_t> members;  // particle indices
+  std::vector<Vec3> body_offsets;  // member centres in the body (principal) frame, relative to the centre of mass
+  Vec3 pos = Vec3::Zero(), vel = Vec3::Zero(), omega = Vec3::Zero();  // centre of mass; world-frame angular velocity
+  Quat orientation = Quat::Identity();  // body -> world
+  double mass = 0;
+  Vec3 inertia_principal = Vec3::Zero();  // principal moments, kg m^2
+  Vec3 force = Vec3::Zero(), torque = Vec3::Zero();
+};
+
+// Mass properties of a union of overlapping spheres.
+struct MassProperties {
+  double volume = 0, mass = 0;
+  Vec3 centre = Vec3::Zero();
+  Mat3 inertia = Mat3::Zero();  // about the centre of mass, world axes
+};
+// Voxel integration of the union of spheres (no double counting of overlaps); `cells` per axis over the
+// bounding box. The relative error of the inertia is O(1/cells); 128 cells give about 0.5%.
+MassProperties union_mass_properties(const std::vector<Vec3>& centres, const std::vector<double>& radii,
+                                     double density, int cells = 128);
+
+// Servo control of a wall to a target normal stress (PFC-style): v = gain * (sigma - target), gain from the
+// current stiffness of the contacts on the wall so the correction converges in a few steps.
+struct Servo {
+  bool active = false;
+  double target_stress = 0;  // Pa, compressive > 0
+  double area = 0;           // m^2 the stress acts on
+  double relaxation = 0.5;   // fraction of the error corrected per step (0..1)
+  double max_speed = 1.0;    // m/s cap on wall speed
+};
+
+// An infinite plane. Particles live on the side the normal points to.
+struct Wall {
+  std::string name;
+  Vec3 point = Vec3::Zero();
+  Vec3 normal = Vec3::UnitZ();
+  Vec3 velocity = Vec3::Zero();  // prescribed, m/s (the servo overrides its normal component)
+  Vec3 force = Vec3::Zero();     // total force the particles exert on the wall this step, N
+  double stiffness = 0;          // sum of instantaneous normal stiffness of its contacts, N/m
+  Servo servo;
+  bool enabled = true;
+};
+
+// A contact model instance in use: a loaded plugin plus one or more parameter sets
+// (several sets = per-contact heterogeneity, e.g. Weibull-distributed stiffness).
+struct ContactModel {
+  std::string name;
+  const creepdem_plugin_info* info = nullptr;
+  int history_size = 0;
+  std::vector<int> tangent_slots;  // offsets of tangent-vector history entries
+  std::vector<double> param_table;  // param_sets x param_count
+  int param_count = 0;
+  const double* params(uint32_t set) const { return param_table.data() + size_t(set) * param_count; }
+  uint32_t add_param_set(const std::vector<double>& p);
+  double kn0 = 0, ks0 = 0;  // stiffness of set 0 (for time steps)
+};
+
+enum ContactFlags : uint8_t { kActive = 1, kBonded = 2 };
+
+// The pair list: candidate pairs within the skin, of which the active ones are contacts.
+// j >= 0: particle-particle; j < 0: particle-wall with wall index -j-1.
+struct PairList {
+  std::vector<int32_t> i, j;
+  std::vector<int8_t> image[3];    // periodic image of j relative to i (box lengths), particle pairs only
+  std::vector<uint8_t> flags;
+  std::vector<uint16_t> model;     // index into World::models
+  std::vector<uint32_t> param_set;  // parameter set within the model
+  std::vector<double> history;     // size() * history_stride
+  std::vector<double> fn;          // normal force last step, N (> 0 compression)
+  std::vector<Vec3> fs;            // shear force on i last step, N
+  std::vector<Vec3> normal;        // unit normal last step
+  std::vector<double> overlap;     // overlap last step, m (< 0: a bonded contact in tension)
+  int history_stride = 0;
+  size_t size() const { return i.size(); }
+  double* hist(size_t k) { return history.data() + k * history_stride; }
+  void resize(size_t n);
+};
+
+struct PeriodicBox {
+  bool enabled = false;
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
+  Vec3 length() const { return hi - lo; }
+};
+
+struct Settings {
+  double dt = 1e-6;               // s
+  double local_damping = 0.0;     // PFC local (non-viscous) damping coefficient, 0..1
+  double skin = 0.0;              // m, Verlet skin; 0 = 10% of the mean diameter
+  bool rotation = true;           // integrate rotations of free spheres
+  Vec3 gravity = Vec3::Zero();    // m/s^2
+  double mass_scale = 1.0;        // factor applied to all masses (reported; 1 = physical)
+};
+
+// Which model a new contact between two phases (or a phase and a wall) uses.
+struct ContactAssignment {
+  int model = -1;
+  uint32_t param_set = 0;
+};
+
+class World {
+ public:
+  Particles particles;
+  std::vector<Clump> clumps;
+  std::vector<Wall> walls;
+  std::vector<ContactModel> models;
+  PairList pairs;
+  PeriodicBox box;
+  Settings settings;
+  double time = 0;
+  uint64_t step_count = 0;
+  uint64_t neighbor_builds = 0;
+
+  // Contact model per phase pair (symmetric) and per phase against walls.
+  ContactAssignment particle_assign[kPhaseCount][kPhaseCount];
+  ContactAssignment wall_assign[kPhaseCount];
+
+  // Registers a model; returns its index. `params` must already be validated (resolve_params).
+  int add_model(const creepdem_plugin_info* info, const std::vector<double>& params);
+  void assign(int phase_a, int phase_b, int model, uint32_t param_set = 0);
+  void assign_wall(int phase, int model, uint32_t param_set = 0);
+
+  // Builds a clump from existing particles (members get clump id; mass properties by voxel integration).
+  int add_clump(const std::vector<int32_t>& members, double density, int voxel_cells = 96);
+
+  // One explicit step: kick, drift, rebuild pairs if needed, forces, kick.
+  void step();
+  void run(uint64_t steps);
+  // Forces for the current positions without advancing time (also called by step()).
+  void compute_forces();
+  // Rebuilds the pair list now (keeps contact history of pairs that remain).
+  void rebuild_pairs();
+  // Call after adding or removing particles or walls by hand: the next step rebuilds the pair list.
+  // (Removing particles also needs remove_particles(), which remaps the pair list.)
+  void invalidate_pairs() { pairs_valid_ = false; }
+  // Deletes particles (and their contacts and clump membership) whose flag is set.
+  void remove_particles(const std::vector<uint8_t>& remove);
+  double skin() const { return skin_; }
+
+  // Marks every active particle-particle contact as bonded (the binder): it carries tension from now on.
+  size_t bond_current_contacts();
+  // Replaces the model of existing contacts from the phase assignment and resets their history.
+  void reassign_contact_models();
+
+  // Critical time step estimate: min over particles of sqrt(m / k_sum) (PFC's rule), with k_sum the summed
+  // instantaneous stiffness of the particle's contacts (or a single contact's when it has none).
+  double critical_timestep() const;
+  // Scales every mass and inertia by `factor` (density scaling), accumulating settings.mass_scale.
+  void scale_masses(double factor);
+
+  // Diagnostics.
+  size_t active_contacts() const;
+  size_t active_particle_contacts() const;
+  double kinetic_energy() const;
+  double stored_energy() const;
+  // Virial stress of the particle system (Pa) over `volume`, tensile-positive convention; pressure = -trace/3.
+  Mat3 virial_stress(double volume) const;
+
+ private:
+  std::vector<Vec3> build_pos_;       // particle positions at the last rebuild
+  std::vector<Vec3> build_wall_pos_;  // wall points at the last rebuild
+  double skin_ = 0;
+  bool pairs_valid_ = false;
+  bool needs_rebuild() const;
+  void integrate_first_half();
+  void integrate_second_half();
+  void update_walls();
+  void sync_clump_members();
+  void integrate_clump_rotations(double half_dt, bool drift);
+  void accumulate_clump_forces();
+  friend struct WorldTestAccess;
+};
+
+}  // namespace creepdem

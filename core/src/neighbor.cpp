@@ -1,0 +1,186 @@
+// Broad phase: a linked-cell grid finds every pair closer than r_i + r_j + skin, and every particle
+// within r + skin of a wall. The new list is merged with the old one so contacts keep their history;
+// bonded contacts are kept even when they have separated beyond the skin.
+#include <creepdem/errors.hpp>
+#include <creepdem/world.hpp>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace creepdem {
+
+namespace {
+struct Candidate {
+  int32_t i, j;
+  int8_t img[3];
+};
+}  // namespace
+
+bool World::needs_rebuild() const {
+  const auto& P = particles;
+  if (!pairs_valid_ || build_pos_.size() != P.size() || build_wall_pos_.size() != walls.size()) return true;
+  double max2 = 0;
+  for (size_t p = 0; p < P.size(); ++p) max2 = std::max(max2, (P.pos[p] - build_pos_[p]).squaredNorm());
+  double wall_move = 0;
+  for (size_t w = 0; w < walls.size(); ++w)
+    wall_move = std::max(wall_move, std::abs((walls[w].point - build_wall_pos_[w]).dot(walls[w].normal)));
+  // Two particles closing on each other each move at most half the skin before a pair can be missed.
+  return std::sqrt(max2) + wall_move > 0.5 * skin_;
+}
+
+void World::rebuild_pairs() {
+  auto& P = particles;
+  const size_t n = P.size();
+  if (settings.skin > 0) {
+    skin_ = settings.skin;
+  } else {
+    double mean_d = 0;
+    for (size_t p = 0; p < n; ++p) mean_d += 2 * P.radius[p];
+    skin_ = n ? 0.1 * mean_d / n : 1e-4;
+  }
+  // Wrap positions into the periodic box (only here, so images stay valid between rebuilds).
+  if (box.enabled) {
+    const Vec3 L = box.length();
+    for (size_t p = 0; p < n; ++p)
+      for (int d = 0; d < 3; ++d) {
+        double& x = P.pos[p][d];
+        x -= L[d] * std::floor((x - box.lo[d]) / L[d]);
+      }
+  }
+  double rmax = 0;
+  for (size_t p = 0; p < n; ++p) rmax = std::max(rmax, P.radius[p]);
+  const double cell = std::max(2 * rmax + skin_, 1e-12);
+
+  Vec3 lo, hi;
+  if (box.enabled) {
+    lo = box.lo, hi = box.hi;
+  } else {
+    lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (size_t p = 0; p < n; ++p) lo = lo.cwiseMin(P.pos[p]), hi = hi.cwiseMax(P.pos[p]);
+    if (n == 0) lo = hi = Vec3::Zero();
+  }
+  int nc[3];
+  for (int d = 0; d < 3; ++d) {
+    nc[d] = std::max(1, int(std::floor((hi[d] - lo[d]) / cell)));
+    if (!box.enabled) nc[d] = std::max(1, int(std::floor((hi[d] - lo[d]) / cell)) + 1);
+    nc[d] = std::min(nc[d], 1 << 10);
+  }
+  const double cw[3] = {box.enabled ? (hi[0] - lo[0]) / nc[0] : cell, box.enabled ? (hi[1] - lo[1]) / nc[1] : cell,
+                        box.enabled ? (hi[2] - lo[2]) / nc[2] : cell};
+  auto cell_of = [&](const Vec3& x, int d) {
+    int c = int(std::floor((x[d] - lo[d]) / cw[d]));
+    return std::clamp(c, 0, nc[d] - 1);
+  };
+  const size_t ncell = size_t(nc[0]) * nc[1] * nc[2];
+  std::vector<int32_t> head(ncell, -1), next(n, -1);
+  std::vector<int32_t> cidx(n);
+  for (size_t p = 0; p < n; ++p) {
+    const size_t c = (size_t(cell_of(P.pos[p], 2)) * nc[1] + cell_of(P.pos[p], 1)) * nc[0] + cell_of(P.pos[p], 0);
+    cidx[p] = int32_t(c);
+    next[p] = head[c];
+    head[c] = int32_t(p);
+  }
+  const Vec3 L = box.length();
+  std::vector<Candidate> cand;
+  cand.reserve(n * 8);
+  for (size_t p = 0; p < n; ++p) {
+    const int c0 = cell_of(P.pos[p], 0), c1 = cell_of(P.pos[p], 1), c2 = cell_of(P.pos[p], 2);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          int q[3] = {c0 + dx, c1 + dy, c2 + dz};
+          int8_t img[3] = {0, 0, 0};
+          bool skip = false;
+          for (int d = 0; d < 3; ++d) {
+            if (q[d] < 0 || q[d] >= nc[d]) {
+              if (!box.enabled) {
+                skip = true;
+              } else {
+                img[d] = q[d] < 0 ? -1 : 1;
+                q[d] -= img[d] * nc[d];
+              }
+            }
+          }
+          if (skip) continue;
+          // With fewer than 3 cells along a periodic axis the same neighbour cell appears twice; the
+          // distance test with the image below keeps each real pair once only when nc >= 3.
+          const size_t c = (size_t(q[2]) * nc[1] + q[1]) * nc[0] + q[0];
+          for (int32_t o = head[c]; o >= 0; o = next[o]) {
+            if (size_t(o) <= p) continue;
+            if (P.clump[p] >= 0 && P.clump[p] == P.clump[o]) continue;  // members of one rigid clump
+            Vec3 d = P.pos[o] - P.pos[p];
+            // j's image shift: j lies in the cell across the boundary, seen from p's side.
+            if (box.enabled) d += Vec3(img[0] * L[0], img[1] * L[1], img[2] * L[2]);
+            const double reach = P.radius[p] + P.radius[o] + skin_;
+            if (d.squaredNorm() < reach * reach) cand.push_back({int32_t(p), o, {img[0], img[1], img[2]}});
+          }
+        }
+    for (size_t w = 0; w < walls.size(); ++w) {
+      if (!walls[w].enabled) continue;
+      const double s = (P.pos[p] - walls[w].point).dot(walls[w].normal);
+      if (s < P.radius[p] + skin_) cand.push_back({int32_t(p), -int32_t(w) - 1, {0, 0, 0}});
+    }
+  }
+  auto key_less = [](int32_t ai, int32_t aj, int32_t bi, int32_t bj) { return ai != bi ? ai < bi : aj < bj; };
+  std::sort(cand.begin(), cand.end(),
+            [&](const Candidate& a, const Candidate& b) { return key_less(a.i, a.j, b.i, b.j); });
+
+  // Merge: keep the history of pairs present in both; keep bonded old pairs not found.
+  PairList fresh;
+  fresh.history_stride = pairs.history_stride;
+  fresh.resize(0);
+  size_t reserve = cand.size() + 16;
+  fresh.i.reserve(reserve), fresh.j.reserve(reserve), fresh.flags.reserve(reserve);
+  size_t o = 0;
+  const size_t H = pairs.history_stride;
+  auto push_old = [&](size_t k) {
+    fresh.i.push_back(pairs.i[k]), fresh.j.push_back(pairs.j[k]);
+    for (int d = 0; d < 3; ++d) fresh.image[d].push_back(pairs.image[d][k]);
+    fresh.flags.push_back(pairs.flags[k]), fresh.model.push_back(pairs.model[k]);
+    fresh.param_set.push_back(pairs.param_set[k]);
+    fresh.history.insert(fresh.history.end(), pairs.history.begin() + k * H, pairs.history.begin() + (k + 1) * H);
+    fresh.fn.push_back(pairs.fn[k]), fresh.fs.push_back(pairs.fs[k]), fresh.normal.push_back(pairs.normal[k]);
+    fresh.overlap.push_back(pairs.overlap[k]);
+  };
+  auto push_new = [&](const Candidate& c) {
+    fresh.i.push_back(c.i), fresh.j.push_back(c.j);
+    for (int d = 0; d < 3; ++d) fresh.image[d].push_back(c.img[d]);
+    fresh.flags.push_back(0), fresh.model.push_back(0), fresh.param_set.push_back(0);
+    fresh.history.insert(fresh.history.end(), H, 0.0);
+    fresh.fn.push_back(0), fresh.fs.push_back(Vec3::Zero()), fresh.normal.push_back(Vec3::Zero());
+    fresh.overlap.push_back(0);
+  };
+  // A bonded pair beyond the skin keeps its history; its periodic image is recomputed (positions wrapped).
+  auto push_kept_bond = [&](size_t k) {
+    push_old(k);
+    if (box.enabled && pairs.j[k] >= 0) {
+      const Vec3 d = P.pos[pairs.j[k]] - P.pos[pairs.i[k]];
+      for (int a = 0; a < 3; ++a) fresh.image[a].back() = int8_t(-std::lround(d[a] / L[a]));
+    }
+  };
+  for (const auto& c : cand) {
+    while (o < pairs.size() && key_less(pairs.i[o], pairs.j[o], c.i, c.j)) {
+      if (pairs.flags[o] & kBonded) push_kept_bond(o);
+      ++o;
+    }
+    if (o < pairs.size() && pairs.i[o] == c.i && pairs.j[o] == c.j) {
+      push_old(o);
+      for (int d = 0; d < 3; ++d) fresh.image[d].back() = c.img[d];
+      ++o;
+    } else {
+      push_new(c);
+    }
+  }
+  for (; o < pairs.size(); ++o)
+    if (pairs.flags[o] & kBonded) push_kept_bond(o);
+  pairs = std::move(fresh);
+  build_pos_ = P.pos;
+  build_wall_pos_.clear();
+  for (const auto& w : walls) build_wall_pos_.push_back(w.point);
+  pairs_valid_ = true;
+  ++neighbor_builds;
+}
+
+}  // namespace creepdem

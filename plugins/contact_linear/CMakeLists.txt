@@ -1,0 +1,1 @@
+creepdem_add_plugin(linear SOURCES linear.cpp)

@@ -1,0 +1,17 @@
+# Boost.Test suites, one executable per file test_*.cpp, each registered with CTest.
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE creepdem_core Boost::unit_test_framework creepdem_warnings)
+  target_compile_definitions(${name} PRIVATE
+    CREEPDEM_PLUGIN_DIR="${CREEPDEM_PLUGIN_OUTPUT_DIR}"
+    CREEPDEM_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/test_plugins"
+    CREEPDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    CREEPDEM_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_plugins/CMakeLists.txt)
+  add_subdirectory(test_plugins)
+endif()
