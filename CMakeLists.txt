@@ -26,7 +26,8 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Boost REQUIRED COMPONENTS unit_test_framework)
 
 add_library(creepdem_warnings INTERFACE)
-target_compile_options(creepdem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-parameter)
+# -Wno-restrict: GCC 12 reports a false positive inside std::string at -O3 (GCC bug 105329).
+target_compile_options(creepdem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-parameter -Wno-restrict)
 if(CREEPDEM_NATIVE)
   target_compile_options(creepdem_warnings INTERFACE -march=native)
 endif()

@@ -1,5 +1,5 @@
 // Rigid clumps: members' forces summed onto the body, the body integrated with a quaternion, and the
-// members placed back from the body pose. Rotation uses Euler's equations in the principal frame.
+// members placed back from the body pose. Rotation: a symplectic splitting of the free rotor (below).
 #include <creepdem/errors.hpp>
 #include <creepdem/world.hpp>
 #include <fmt/format.h>
@@ -51,35 +51,60 @@ int World::add_clump(const std::vector<int32_t>& members, double density, int vo
 
 void World::accumulate_clump_forces() {
   auto& P = particles;
+  const Vec3 g = settings.gravity;
   for (auto& c : clumps) {
     c.force.setZero(), c.torque.setZero();
     for (int32_t m : c.members) {
       c.force += P.force[m];
-      c.torque += P.torque[m] + (P.pos[m] - c.pos).cross(P.force[m]);
+      // Gravity acts at the centre of mass and has no moment about it. compute_forces() adds each member's
+      // share m_member g to its force, and the members' mean position is not the centre of mass (unequal
+      // radii, overlaps), so that share is left out of the lever-arm sum.
+      c.torque += P.torque[m] + (P.pos[m] - c.pos).cross(P.force[m] - P.mass[m] * g);
     }
   }
 }
 
+namespace {
+// Free rotation of a rigid body about its body axis k for time tau (one exactly solvable piece of the
+// free-rotor Hamiltonian T = sum_k L_k^2 / 2 I_k): the body turns by L_k / I_k tau about e_k, its
+// body-frame angular momentum turns the opposite way, and the world-frame momentum does not change.
+void rotate_about_body_axis(int k, double tau, const Vec3& I, Quat& q, Vec3& Lb) {
+  const double angle = Lb[k] / I[k] * tau;
+  if (angle == 0) return;
+  const Eigen::AngleAxisd turn(angle, Vec3::Unit(k));
+  q = q * Quat(turn);
+  Lb = turn.inverse() * Lb;
+}
+}  // namespace
+
+// Rotations in velocity-Verlet form (kick h, drift 2h, kick h), as LAMMPS' fix rigid/nve (NO_SQUISH,
+// Miller et al. 2002): the torque kicks the world-frame angular momentum L, and the drift is the symmetric
+// splitting of the free rotor, rotations about body axes 3, 2, 1, 2, 3 (Dullweber, Leimkuhler and
+// McLachlan 1997). Each piece conserves L exactly and the whole step is symplectic and time-reversible,
+// so a free body keeps L to round-off and its energy within O(dt^2) with no drift, where an explicit
+// Euler-equation update drifts steadily. The state stays c.omega (world frame); L = R I R^T omega.
 void World::integrate_clump_rotations(double h, bool drift) {
   const double alpha = settings.local_damping;
   for (auto& c : clumps) {
-    const Mat3 R = c.orientation.toRotationMatrix();
-    Vec3 wb = R.transpose() * c.omega;
-    Vec3 tb = R.transpose() * c.torque;
-    if (alpha > 0)
-      for (int d = 0; d < 3; ++d) tb[d] -= alpha * std::abs(tb[d]) * (wb[d] > 0 ? 1 : (wb[d] < 0 ? -1 : 0));
     const Vec3& I = c.inertia_principal;
-    // Euler's equations: I dw/dt = t - w x (I w), explicit over the half step.
-    const Vec3 gyro = wb.cross(I.cwiseProduct(wb));
-    for (int d = 0; d < 3; ++d) wb[d] += h * (tb[d] - gyro[d]) / I[d];
-    c.omega = R * wb;
-    if (drift) {
-      const double angle = wb.norm() * 2 * h;
-      if (angle > 0) {
-        const Quat dq(Eigen::AngleAxisd(angle, wb.normalized()));
-        c.orientation = (c.orientation * dq).normalized();
-      }
+    const Mat3 R = c.orientation.toRotationMatrix();
+    Vec3 Lb = I.cwiseProduct(R.transpose() * c.omega);  // body-frame angular momentum
+    Vec3 tb = R.transpose() * c.torque;
+    if (alpha > 0) {  // PFC local damping, per body axis against the body's angular velocity
+      const Vec3 wb = Lb.cwiseQuotient(I);
+      for (int d = 0; d < 3; ++d) tb[d] -= alpha * std::abs(tb[d]) * (wb[d] > 0 ? 1 : (wb[d] < 0 ? -1 : 0));
     }
+    Lb += h * tb;
+    if (drift) {
+      Quat q = c.orientation;
+      rotate_about_body_axis(2, 0.5 * h, I, q, Lb);
+      rotate_about_body_axis(1, 0.5 * h, I, q, Lb);
+      rotate_about_body_axis(0, 2.0 * h, I, q, Lb);
+      rotate_about_body_axis(1, 0.5 * h, I, q, Lb);
+      rotate_about_body_axis(2, 0.5 * h, I, q, Lb);
+      c.orientation = q.normalized();
+    }
+    c.omega = c.orientation.toRotationMatrix() * Lb.cwiseQuotient(I);
   }
 }
 

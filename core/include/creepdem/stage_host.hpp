@@ -1,0 +1,74 @@
+// The engine side of the stage host API: owns the World for one run, the blackboard, results and the
+// random stream, and hands stage plugins a creepdem_host_api table that acts on them.
+#pragma once
+#include <creepdem/plugin_loader.hpp>
+#include <creepdem/stage_abi.h>
+#include <creepdem/world.hpp>
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace creepdem {
+
+struct CurveRow {
+  std::string curve;
+  double time_s, stress_mpa, temperature_c, strain;
+};
+
+// A recorded time series: column names/units fixed at first record(), then one row per call.
+struct TimeSeries {
+  std::vector<std::string> names, units;
+  std::vector<std::vector<double>> rows;
+};
+
+class StageHost {
+ public:
+  StageHost(const PluginRegistry& registry, uint64_t seed, double temperature_c, std::filesystem::path output_dir);
+  ~StageHost();
+
+  World world;
+  std::map<std::string, std::vector<double>> arrays;    // blackboard
+  std::map<std::string, std::string> texts;             // blackboard
+  std::vector<std::pair<std::string, std::variant<double, std::string>>> results;  // summary.json, in order
+  std::vector<CurveRow> curves;
+  TimeSeries series;
+  std::vector<std::string> log_lines;
+  std::vector<std::pair<double, std::string>> snapshots;  // (time, label) taken
+
+  // Runs one stage plugin with resolved parameters. Throws creepdem::Error with `where` and the stage's message.
+  void run_stage(const LoadedPlugin& plugin, const ResolvedParams& params, const std::string& where);
+
+  // Re-seeds the random stream (the runner does this per stage, from the run seed and the stage index,
+  // so adding a stage does not change the random numbers of the others).
+  void reseed(uint64_t seed) { rng_.seed(seed); }
+  double uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng_); }
+
+  // Hooks the runner sets: progress display, snapshot writer, interrupt flag.
+  std::function<void(double, const std::string&)> on_progress;
+  std::function<void(const std::string&)> on_snapshot;
+  std::function<void(const std::string&)> on_log;
+  const volatile int* interrupt_flag = nullptr;
+
+  const creepdem_host_api* api() const;
+  double temperature_c() const { return temperature_c_; }
+  const std::filesystem::path& output_dir() const { return output_dir_; }
+  const PluginRegistry& registry() const { return registry_; }
+
+  // Error text for the C API (last_error).
+  std::string last_error;
+
+ private:
+  const PluginRegistry& registry_;
+  std::mt19937_64 rng_;
+  double temperature_c_;
+  std::filesystem::path output_dir_;
+  std::string output_dir_text_;
+};
+
+}  // namespace creepdem
