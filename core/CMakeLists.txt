@@ -11,3 +11,11 @@ file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(creepdem ${CLI_SOURCES})
 target_link_libraries(creepdem PRIVATE creepdem_core CLI11::CLI11 creepdem_warnings)
 install(TARGETS creepdem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The commit the binary is built from, for the provenance of every run (configure-time).
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE CREEPDEM_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT CREEPDEM_GIT_COMMIT)
+  set(CREEPDEM_GIT_COMMIT "unknown")
+endif()
+set_source_files_properties(src/runner.cpp PROPERTIES COMPILE_DEFINITIONS "CREEPDEM_GIT_COMMIT=\"${CREEPDEM_GIT_COMMIT}\"")

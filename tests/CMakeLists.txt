@@ -7,11 +7,13 @@ foreach(src ${TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
     CREEPDEM_PLUGIN_DIR="${CREEPDEM_PLUGIN_OUTPUT_DIR}"
     CREEPDEM_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/test_plugins"
+    CREEPDEM_FIXTURE_DIR="${CMAKE_CURRENT_BINARY_DIR}/stage_fixtures"
     CREEPDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     CREEPDEM_BINARY_DIR="${CMAKE_BINARY_DIR}")
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
+add_subdirectory(stage_fixtures)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_plugins/CMakeLists.txt)
   add_subdirectory(test_plugins)
 endif()

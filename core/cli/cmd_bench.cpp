@@ -1,17 +1,83 @@
-// `creepdem bench hooke-box ...`: see bench/README.md.
-#include <creepdem/errors.hpp>
+// `creepdem bench hooke-box --packing FILE --steps N [--threads T] [--json]`: the DEM anchors' Hooke-box
+// benchmark on the real engine (see bench/README.md and creepdem/bench_hooke_box.hpp).
+#include <creepdem/bench_hooke_box.hpp>
 #include <fmt/format.h>
+
+#include <memory>
 
 #include "commands.hpp"
 
 namespace creepdem::cli {
 
+namespace {
+struct BenchArgs {
+  std::string packing;
+  uint64_t steps = 5000;
+  int threads = 0;
+  uint64_t sample_every = 0;
+  bool json = false;
+};
+
+void print_text(const HookeBoxResult& r) {
+  fmt::print("particles              {}\n", r.particles);
+  fmt::print("steps                  {}\n", r.steps);
+  fmt::print("threads                {}\n", r.threads);
+  fmt::print("contacts (mean)        {:.1f}  (step 0: {}, step {}: {})\n", r.contacts_mean, r.first.contacts,
+             r.last.step, r.last.contacts);
+  fmt::print("pressure (end)         {:.2f} Pa  (step 0: {:.2f} Pa)\n", r.last.pressure, r.first.pressure);
+  fmt::print("kinetic energy (end)   {:.6g} J\n", r.last.kinetic_energy);
+  fmt::print("pairs in list (end)    {}\n", r.pairs);
+  fmt::print("neighbor builds        {}\n", r.neighbor_builds);
+  fmt::print("wall (step loop)       {:.3f} s\n", r.wall_s);
+  fmt::print("particle-steps/s       {:.4g}\n", r.particle_steps_per_s);
+  fmt::print("contact updates/s      {:.4g}\n", r.contact_updates_per_s);
+  fmt::print("bytes per particle     {:.0f}\n", r.bytes_per_particle);
+  fmt::print("bytes per pair         {:.0f}  ({:.1f} per contact)\n", r.bytes_per_pair, r.bytes_per_contact);
+}
+
+void print_json(const HookeBoxResult& r) {
+  fmt::print("{{\"particles\": {}, \"contacts\": {}, \"pressure_pa\": {:.6f}, \"wall_s\": {:.6f}, "
+             "\"particle_steps_per_s\": {:.6g}, \"contact_updates_per_s\": {:.6g}, \"steps\": {}, \"threads\": {}, "
+             "\"neighbor_builds\": {}, \"bytes_per_particle\": {:.1f}, \"bytes_per_contact\": {:.1f}, "
+             "\"bytes_per_pair\": {:.1f}, \"pairs\": {}, \"contacts_first\": {}, \"contacts_last\": {}, "
+             "\"pressure_step0_pa\": {:.6f}, \"pzz_pa\": {:.6f}, \"kinetic_energy_j\": {:.9g}}}\n",
+             r.particles, r.contacts_mean, r.last.pressure, r.wall_s, r.particle_steps_per_s,
+             r.contact_updates_per_s, r.steps, r.threads, r.neighbor_builds, r.bytes_per_particle,
+             r.bytes_per_contact, r.bytes_per_pair, r.pairs, r.first.contacts, r.last.contacts, r.first.pressure,
+             r.last.pzz, r.last.kinetic_energy);
+}
+}  // namespace
+
 std::function<int()> add_bench_command(CLI::App& app, const Common& common) {
   auto* sub = app.add_subcommand("bench", "performance benchmarks");
   sub->require_subcommand(1);
   auto* hb = sub->add_subcommand("hooke-box", "the Hooke-box benchmark of the DEM anchors (periodic, affine compression)");
-  (void)hb;
-  return [&common]() -> int { throw Error("bench hooke-box is not implemented yet"); };
+  auto args = std::make_shared<BenchArgs>();
+  hb->add_option("--packing", args->packing, "packing file: 'N L' then 'id x y z r' lines (SI)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  hb->add_option("--steps", args->steps, "time steps to run")->capture_default_str();
+  hb->add_option("--threads", args->threads, "OpenMP threads (0: the runtime's default)")->capture_default_str();
+  hb->add_option("--sample-every", args->sample_every,
+                 "print step, pressure, contacts every this many steps (untimed; text output only)");
+  hb->add_flag("--json", args->json, "print one JSON object");
+  return [args, &common]() -> int {
+    HookeBoxOptions o;
+    o.packing = args->packing;
+    o.plugin_dirs = common.plugin_dirs();
+    o.steps = args->steps;
+    o.threads = args->threads;
+    o.sample_every = args->json ? 0 : args->sample_every;
+    auto trace = [](const HookeBoxSample& s) {
+      fmt::print("step {:>7}  pressure {:.4f} Pa  pzz {:.4f} Pa  contacts {}  ke {:.9g} J\n", s.step, s.pressure,
+                 s.pzz, s.contacts, s.kinetic_energy);
+    };
+    const HookeBoxResult r = run_hooke_box(o, o.sample_every > 0 ? std::function<void(const HookeBoxSample&)>(trace)
+                                                                 : std::function<void(const HookeBoxSample&)>());
+    if (args->json) print_json(r);
+    else print_text(r);
+    return 0;
+  };
 }
 
 }  // namespace creepdem::cli

@@ -23,6 +23,8 @@ std::string command_name(size_t k) { return names().at(k); }
 void register_commands(CLI::App& app, Common& common, std::vector<std::function<int()>>& actions) {
   using Adder = std::function<int()> (*)(CLI::App&, const Common&);
   const std::pair<const char*, Adder> table[] = {
+      {"run", &add_run_command},
+      {"validate", &add_validate_command},
       {"plugins", &add_plugins_command},
       {"bench", &add_bench_command},
       {"demo", &add_demo_command},

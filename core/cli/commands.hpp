@@ -23,5 +23,7 @@ std::string command_name(size_t k);
 std::function<int()> add_plugins_command(CLI::App& app, const Common& common);
 std::function<int()> add_bench_command(CLI::App& app, const Common& common);
 std::function<int()> add_demo_command(CLI::App& app, const Common& common);
+std::function<int()> add_run_command(CLI::App& app, const Common& common);
+std::function<int()> add_validate_command(CLI::App& app, const Common& common);
 
 }  // namespace creepdem::cli

@@ -97,7 +97,8 @@ void write_string_list_attribute(hid_t obj, const std::string& name, const std::
                        "attribute " + name);
   std::vector<const char*> texts;
   for (const auto& v : values) texts.push_back(v.c_str());
-  check(H5Awrite(attr, type, texts.data()), path, "attribute " + name);
+  const char* none = "";  // HDF5 rejects a null buffer even for zero elements
+  check(H5Awrite(attr, type, texts.empty() ? &none : texts.data()), path, "attribute " + name);
 }
 
 // Numeric attribute: scalar when count == 1, else a 1-D array.

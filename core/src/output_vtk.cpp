@@ -59,7 +59,10 @@ void put_vec(Buffer& b, const Vec3& v) { fmt::format_to(std::back_inserter(b), "
 void cells(Buffer& b, const char* tag, size_t count, int size) {
   fmt::format_to(std::back_inserter(b), "<{}>\n", tag);
   data_array(b, "Int64", "connectivity", 1, count, [&](size_t k, Buffer& o) {
-    for (int s = 0; s < size; ++s) fmt::format_to(std::back_inserter(o), s ? " {}" : "{}", k * size + s);
+    for (int s = 0; s < size; ++s) {
+      if (s) o.push_back(' ');
+      fmt::format_to(std::back_inserter(o), "{}", k * size + s);
+    }
   });
   data_array(b, "Int64", "offsets", 1, count,
              [&](size_t k, Buffer& o) { fmt::format_to(std::back_inserter(o), "{}", (k + 1) * size); });

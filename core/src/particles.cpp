@@ -56,7 +56,7 @@ void PairList::resize(size_t n) {
   for (auto& im : image) im.resize(n);
   flags.resize(n), model.resize(n), param_set.resize(n);
   history.resize(n * history_stride);
-  fn.resize(n), fs.resize(n), normal.resize(n), overlap.resize(n);
+  fn.resize(n), fs.resize(n, Vec3::Zero()), normal.resize(n, Vec3::Zero()), overlap.resize(n);
 }
 
 uint32_t ContactModel::add_param_set(const std::vector<double>& p) {

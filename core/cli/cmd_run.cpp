@@ -1,0 +1,79 @@
+// `creepdem run PIPELINE.yaml [--out DIR] [--set key.path=value ...] [--threads N] [--seed N] [--fidelity F]`
+// and `creepdem validate PIPELINE.yaml [--set ...]`.
+#include <creepdem/pipeline.hpp>
+#include <creepdem/runner.hpp>
+#include <fmt/format.h>
+
+#include "commands.hpp"
+
+namespace creepdem::cli {
+
+namespace {
+struct RunArgs {
+  std::string pipeline, out, fidelity;
+  std::vector<std::string> sets;
+  int threads = 0;
+  int64_t seed = -1;
+  bool quiet = false, no_snapshots = false;
+  Overrides overrides() const {
+    Overrides o;
+    if (!fidelity.empty()) o.emplace_back("settings.fidelity", fidelity);
+    if (seed >= 0) o.emplace_back("settings.seed", std::to_string(seed));
+    for (const auto& s : sets) o.push_back(parse_override(s));
+    return o;
+  }
+};
+}  // namespace
+
+std::function<int()> add_run_command(CLI::App& app, const Common& common) {
+  auto a = std::make_shared<RunArgs>();
+  auto* sub = app.add_subcommand("run", "run a pipeline file (a study, a sweep, or a list of studies)");
+  sub->add_option("pipeline", a->pipeline, "pipeline YAML file")->required()->check(CLI::ExistingFile);
+  sub->add_option("--out", a->out, "output folder (default results/<pipeline name>)");
+  sub->add_option("--set", a->sets, "override a value: settings.seed=2, stages.loading.stress=0.8MPa")->take_all();
+  sub->add_option("--threads", a->threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--seed", a->seed, "random seed (same as --set settings.seed=N)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--fidelity", a->fidelity, "quick | default | full")->check(CLI::IsMember({"quick", "default", "full"}));
+  sub->add_flag("--quiet", a->quiet, "no progress display");
+  sub->add_flag("--no-snapshots", a->no_snapshots, "skip the VTK/HDF5 particle snapshots");
+  return [a, &common]() {
+    PluginRegistry reg(common.plugin_dirs());
+    RunOptions opt;
+    opt.out_dir = a->out;
+    opt.threads = a->threads;
+    opt.quiet = a->quiet;
+    opt.snapshots = !a->no_snapshots;
+    const RunSummary r = run_pipeline_file(a->pipeline, reg, a->overrides(), opt);
+    fmt::print("run finished in {:.1f} s: {}\n", r.wall_s, r.out_dir.string());
+    return 0;
+  };
+}
+
+std::function<int()> add_validate_command(CLI::App& app, const Common& common) {
+  auto a = std::make_shared<RunArgs>();
+  auto* sub = app.add_subcommand("validate", "check a pipeline file without running it");
+  sub->add_option("pipeline", a->pipeline, "pipeline YAML file")->required()->check(CLI::ExistingFile);
+  sub->add_option("--set", a->sets, "override a value, as for run")->take_all();
+  sub->add_option("--fidelity", a->fidelity, "quick | default | full")->check(CLI::IsMember({"quick", "default", "full"}));
+  return [a, &common]() {
+    PluginRegistry reg(common.plugin_dirs());
+    const Pipeline p = load_pipeline(a->pipeline, reg, a->overrides());
+    size_t members = 1;
+    for (const auto& m : sweep_members(p)) {
+      Overrides all = a->overrides();
+      all.insert(all.end(), m.begin(), m.end());
+      (void)load_pipeline(a->pipeline, reg, all);
+      ++members;
+    }
+    if (!p.studies.empty()) {
+      for (const auto& s : p.studies) (void)load_pipeline(p.file.parent_path() / s, reg, a->overrides());
+      fmt::print("{}: ok ({} studies)\n", a->pipeline, p.studies.size());
+      return 0;
+    }
+    fmt::print("{}: ok ({} stages{})\n", a->pipeline, p.stages.size(),
+               p.sweep.empty() ? "" : fmt::format(", {} sweep members", members - 1));
+    return 0;
+  };
+}
+
+}  // namespace creepdem::cli

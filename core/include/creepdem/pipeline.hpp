@@ -1,0 +1,75 @@
+// Pipeline files: reading, overrides (--set, fidelity, sweeps), validation against the plugins' schemas and
+// the chain check (every stage's inputs provided by an earlier stage). Nothing runs here: see runner.hpp.
+//
+// Format (YAML):
+//   name: creep_validation
+//   description: ...
+//   settings: {seed: 1, temperature_c: 40, fidelity: default}
+//   fidelity:                         # optional overrides per fidelity level, as key paths
+//     quick: {stages.mortar_fill.diameter: 4 mm}
+//   stages:
+//     - plugin: gradation             # a stage plugin
+//       name: gradation               # optional instance name (default: the plugin name), unique
+//       params: {binder_ratio: 0.081, mortar_diameter: 1 mm}
+//   sweep:                            # optional: one run per combination
+//     stages.loading.stress: [0.4 MPa, 0.6 MPa, 0.8 MPa]
+// Quantities may carry units ("0.6 MPa", "3 h"); they are converted once into the unit the parameter declares.
+#pragma once
+#include <creepdem/plugin_loader.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace creepdem {
+
+struct StageSpec {
+  std::string name;    // instance name
+  std::string plugin;  // plugin name
+  int line = 0;        // 1-based line of the stage entry
+  const LoadedPlugin* loaded = nullptr;
+  ResolvedParams params;
+  ParamMap given;      // as written (after overrides), for resolved.yaml
+};
+
+struct SweepAxis {
+  std::string path;
+  std::vector<std::string> values;  // as written
+};
+
+struct Settings;
+
+struct Pipeline {
+  std::filesystem::path file;
+  std::string name, description;
+  uint64_t seed = 1;
+  double temperature_c = 40.0;
+  std::string fidelity = "default";
+  std::vector<StageSpec> stages;
+  std::vector<SweepAxis> sweep;
+  std::vector<std::string> studies;  // a pipeline of pipelines (paper.yaml): other files, relative to this one
+  YAML::Node report;                 // free-form report settings (the paper's numbers to compare with)
+  std::vector<std::pair<std::string, std::string>> overrides;  // all applied, in order
+};
+
+using Overrides = std::vector<std::pair<std::string, std::string>>;
+
+// Parses "key.path=value" from the command line; throws Error naming the bad argument.
+std::pair<std::string, std::string> parse_override(const std::string& arg);
+
+// Reads, applies the fidelity section and `overrides` (in order), validates every stage against its plugin and
+// checks the chain. Every error names the file, the line and the key. `sweep_member` overrides come last.
+Pipeline load_pipeline(const std::filesystem::path& file, const PluginRegistry& registry,
+                       const Overrides& overrides = {});
+
+// All combinations of the sweep axes (empty when there is no sweep): each a list of overrides.
+std::vector<Overrides> sweep_members(const Pipeline& p);
+// A short folder name for one sweep member, e.g. "stress=0.4MPa_seed=2".
+std::string member_label(const Overrides& member);
+
+// The pipeline with every default filled in, as YAML text (resolved.yaml).
+std::string resolved_yaml(const Pipeline& p);
+
+}  // namespace creepdem

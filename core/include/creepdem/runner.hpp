@@ -1,0 +1,39 @@
+// Runs a validated pipeline (or each member of its sweep) and writes the run folder:
+// resolved.yaml, summary.json, curves.csv, results.h5, snapshots/*.vtu, log.txt — each written atomically.
+#pragma once
+#include <creepdem/pipeline.hpp>
+
+#include <filesystem>
+#include <string>
+
+namespace creepdem {
+
+struct RunOptions {
+  std::filesystem::path out_dir;  // empty: results/<pipeline name>
+  int threads = 0;                // 0: OpenMP default
+  bool quiet = false;             // no progress display
+  bool snapshots = true;          // VTK/HDF5 snapshots at the end of the run
+  bool report = true;             // write the report (when the report generator is available)
+};
+
+struct RunSummary {
+  std::filesystem::path out_dir;
+  double wall_s = 0;
+  size_t members = 1;
+};
+
+// Runs `pipeline_file` with `overrides`. For a sweep, one sub-folder per member plus sweep_summary.json and a
+// combined curves.csv. For a pipeline of pipelines (`studies:`), one sub-folder per study.
+RunSummary run_pipeline_file(const std::filesystem::path& pipeline_file, const PluginRegistry& registry,
+                             const Overrides& overrides, const RunOptions& options);
+
+// Checks that `dir` can be created and written; throws Error naming it otherwise.
+void ensure_writable_dir(const std::filesystem::path& dir);
+
+// The git commit the binary was built from ("unknown" outside a checkout).
+std::string build_commit();
+
+// The SIGINT/SIGTERM flag the runner installs; stages see it through host->interrupted.
+volatile int* interrupt_flag();
+
+}  // namespace creepdem

@@ -1,0 +1,349 @@
+#include <creepdem/errors.hpp>
+#include <creepdem/pipeline.hpp>
+#include <creepdem/units.hpp>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace creepdem {
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<std::string> kTopKeys = {"name", "description", "settings", "fidelity", "stages",
+                                           "sweep", "studies", "report"};
+const std::vector<std::string> kSettingsKeys = {"seed", "temperature_c", "fidelity"};
+const std::vector<std::string> kFidelities = {"quick", "default", "full"};
+
+std::string at(const fs::path& file, const YAML::Node& n) {
+  const auto m = n.Mark();
+  return m.line >= 0 ? fmt::format("{}:{}", file.string(), m.line + 1) : file.string();
+}
+
+std::string list(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+void check_keys(const fs::path& file, const YAML::Node& map, const std::vector<std::string>& allowed,
+                const std::string& what) {
+  for (const auto& kv : map) {
+    const std::string key = kv.first.as<std::string>();
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+      const std::string hint = nearest_name(key, allowed);
+      throw Error(fmt::format("{}: unknown key '{}' in {}{}; expected one of: {}", at(file, kv.first), key, what,
+                              hint.empty() ? "" : fmt::format(" (did you mean '{}'?)", hint), list(allowed)));
+    }
+  }
+}
+
+std::string scalar_text(const YAML::Node& n) {
+  if (n.IsScalar()) return n.Scalar();
+  YAML::Emitter e;
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+
+std::vector<std::string> split_names(const char* s) {
+  std::vector<std::string> out;
+  if (!s) return out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+// Converts a written value into what the schema wants; `where` names file:line and key.
+ParamValue convert(const creepdem_param_spec& spec, const std::string& text, const std::string& where) {
+  ParamValue v;
+  if (spec.type == CREEPDEM_PARAM_TEXT) {
+    v.text = text;
+    return v;
+  }
+  std::string lower = text;
+  std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
+  if (lower == "true" || lower == "yes" || lower == "on") return v.number = 1.0, v;
+  if (lower == "false" || lower == "no" || lower == "off") return v.number = 0.0, v;
+  if (lower == "inf" || lower == "infinity" || lower == ".inf") return v.number = HUGE_VAL, v;
+  try {
+    auto q = parse_quantity(text, spec.unit ? spec.unit : "");
+    if (!q) {
+      v.text = text;  // resolve_params reports "must be a number"
+      return v;
+    }
+    v.number = *q;
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: parameter '{}': {}", where, spec.name, e.what()));
+  }
+  return v;
+}
+
+// Sets `value` at `path` in the YAML tree (settings.* or stages.<name>.<param>).
+void apply_override(const fs::path& file, YAML::Node& root, const std::string& path, const std::string& value,
+                    const std::string& origin) {
+  const auto dot = path.find('.');
+  const std::string head = path.substr(0, dot);
+  if (dot == std::string::npos || (head != "settings" && head != "stages"))
+    throw Error(fmt::format("{}: override '{}': expected settings.<key> or stages.<stage>.<param>", origin, path));
+  if (head == "settings") {
+    root["settings"][path.substr(dot + 1)] = value;
+    return;
+  }
+  const std::string rest = path.substr(dot + 1);
+  const auto dot2 = rest.find('.');
+  if (dot2 == std::string::npos)
+    throw Error(fmt::format("{}: override '{}': expected stages.<stage>.<param>", origin, path));
+  const std::string stage = rest.substr(0, dot2), param = rest.substr(dot2 + 1);
+  std::vector<std::string> names;
+  YAML::Node stages = root["stages"];
+  for (size_t k = 0; stages && k < stages.size(); ++k) {
+    YAML::Node s = stages[k];
+    const std::string nm = s["name"] ? s["name"].as<std::string>() : (s["plugin"] ? s["plugin"].as<std::string>() : "");
+    names.push_back(nm);
+    if (nm == stage) {
+      s["params"][param] = value;
+      return;
+    }
+  }
+  const std::string hint = nearest_name(stage, names);
+  throw Error(fmt::format("{}: override '{}': no stage named '{}' in {}{}; stages: {}", origin, path, stage,
+                          file.string(), hint.empty() ? "" : fmt::format(" (did you mean '{}'?)", hint), list(names)));
+}
+
+}  // namespace
+
+std::pair<std::string, std::string> parse_override(const std::string& arg) {
+  const auto eq = arg.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 > arg.size())
+    throw Error(fmt::format("--set '{}': expected key.path=value (e.g. stages.loading.stress=0.8MPa)", arg));
+  return {arg.substr(0, eq), arg.substr(eq + 1)};
+}
+
+Pipeline load_pipeline(const fs::path& file, const PluginRegistry& registry, const Overrides& overrides) {
+  YAML::Node root;
+  {
+    std::ifstream in(file);
+    if (!in) throw Error(fmt::format("{}: cannot be read", file.string()));
+    try {
+      root = YAML::Load(in);
+    } catch (const YAML::Exception& e) {
+      throw Error(fmt::format("{}:{}:{}: malformed YAML: {}", file.string(), e.mark.line + 1, e.mark.column + 1, e.msg));
+    }
+  }
+  if (!root.IsMap()) throw Error(fmt::format("{}: expected a mapping with name, settings and stages", file.string()));
+  check_keys(file, root, kTopKeys, "the pipeline");
+
+  Pipeline p;
+  p.file = file;
+  p.name = root["name"] ? root["name"].as<std::string>() : file.stem().string();
+  p.description = root["description"] ? root["description"].as<std::string>() : "";
+  if (root["report"]) p.report = root["report"];
+
+  // The fidelity level may itself come from an override; apply settings overrides first to learn it.
+  std::string fidelity = root["settings"] && root["settings"]["fidelity"] ? root["settings"]["fidelity"].as<std::string>()
+                                                                          : "default";
+  for (const auto& [k, v] : overrides)
+    if (k == "settings.fidelity") fidelity = v;
+  if (std::find(kFidelities.begin(), kFidelities.end(), fidelity) == kFidelities.end())
+    throw Error(fmt::format("{}: settings.fidelity '{}' is not one of: {}", file.string(), fidelity, list(kFidelities)));
+  if (root["fidelity"]) {
+    if (!root["fidelity"].IsMap()) throw Error(fmt::format("{}: 'fidelity' must map levels to overrides", at(file, root["fidelity"])));
+    check_keys(file, root["fidelity"], kFidelities, "fidelity");
+    if (YAML::Node level = root["fidelity"][fidelity]) {
+      for (const auto& kv : level)
+        apply_override(file, root, kv.first.as<std::string>(), scalar_text(kv.second), at(file, kv.first));
+      p.overrides.emplace_back("(fidelity)", fidelity);
+    }
+  }
+  for (const auto& [k, v] : overrides) {
+    apply_override(file, root, k, v, fmt::format("--set {}={}", k, v));
+    p.overrides.emplace_back(k, v);
+  }
+
+  if (YAML::Node s = root["settings"]) {
+    if (!s.IsMap()) throw Error(fmt::format("{}: 'settings' must be a mapping", at(file, s)));
+    check_keys(file, s, kSettingsKeys, "settings");
+    try {
+      if (s["seed"]) p.seed = s["seed"].as<uint64_t>();
+      if (s["temperature_c"]) p.temperature_c = s["temperature_c"].as<double>();
+    } catch (const YAML::Exception&) {
+      throw Error(fmt::format("{}: settings.seed must be a non-negative integer and settings.temperature_c a number",
+                              at(file, s)));
+    }
+  }
+  p.fidelity = fidelity;
+
+  if (YAML::Node studies = root["studies"]) {
+    if (!studies.IsSequence()) throw Error(fmt::format("{}: 'studies' must be a list of pipeline files", at(file, studies)));
+    for (const auto& st : studies) p.studies.push_back(st.as<std::string>());
+  }
+
+  YAML::Node stages = root["stages"];
+  if (!stages && p.studies.empty()) throw Error(fmt::format("{}: missing 'stages' (a list of stage entries)", file.string()));
+  if (stages && !stages.IsSequence()) throw Error(fmt::format("{}: 'stages' must be a list", at(file, stages)));
+  std::set<std::string> seen;
+  for (size_t k = 0; stages && k < stages.size(); ++k) {
+    const YAML::Node s = stages[k];
+    const std::string here = at(file, s);
+    if (!s.IsMap()) throw Error(fmt::format("{}: stage #{} must be a mapping with 'plugin' and 'params'", here, k + 1));
+    check_keys(file, s, {"plugin", "name", "params"}, fmt::format("stage #{}", k + 1));
+    if (!s["plugin"]) throw Error(fmt::format("{}: stage #{} has no 'plugin'", here, k + 1));
+    StageSpec spec;
+    spec.plugin = s["plugin"].as<std::string>();
+    spec.name = s["name"] ? s["name"].as<std::string>() : spec.plugin;
+    spec.line = s.Mark().line + 1;
+    if (!seen.insert(spec.name).second)
+      throw Error(fmt::format("{}: two stages are named '{}'; give one a different 'name'", here, spec.name));
+    try {
+      spec.loaded = &registry.get(spec.plugin, CREEPDEM_KIND_STAGE);
+    } catch (const Error& e) {
+      throw Error(fmt::format("{}: stage '{}': {}", at(file, s["plugin"]), spec.name, e.what()));
+    }
+    const auto& info = spec.loaded->info();
+    std::string params_where = here;
+    if (YAML::Node params = s["params"]) {
+      if (!params.IsMap()) throw Error(fmt::format("{}: 'params' of stage '{}' must be a mapping", at(file, params), spec.name));
+      params_where = at(file, params);
+      for (const auto& kv : params) {
+        const std::string key = kv.first.as<std::string>();
+        const std::string where = fmt::format("{}: stage '{}'", at(file, kv.first), spec.name);
+        const int idx = param_index(info, key);
+        if (idx < 0) {
+          spec.given[key] = ParamValue{};  // resolve_params reports the unknown key with a suggestion
+          (void)resolve_params(info, spec.given, where);
+        }
+        if (!kv.second.IsScalar() && info.params[idx].type == CREEPDEM_PARAM_NUMBER)
+          throw Error(fmt::format("{}: parameter '{}' must be a number in {}, got a {}", where, key,
+                                  info.params[idx].unit, kv.second.IsSequence() ? "list" : "mapping"));
+        spec.given[key] = convert(info.params[idx], scalar_text(kv.second), where);
+        // Validate each value where it was written, so the error carries its own line.
+        ParamMap one{{key, spec.given[key]}};
+        const auto& sp = info.params[idx];
+        if (sp.type == CREEPDEM_PARAM_NUMBER) {
+          const auto& val = spec.given[key];
+          if (!val.number)
+            throw Error(fmt::format("{}: parameter '{}' must be a number in {}, got '{}'", where, key, sp.unit,
+                                    val.text.value_or("")));
+          const double x = *val.number;
+          if (std::isnan(x) || x < sp.min_value || x > sp.max_value || (std::isinf(x) && !std::isinf(sp.max_value)))
+            throw Error(fmt::format("{}: parameter '{}' = {} {} is out of range [{}, {}]", where, key, x, sp.unit,
+                                    sp.min_value, sp.max_value));
+        }
+      }
+    }
+    spec.params = resolve_params(info, spec.given, fmt::format("{}: stage '{}'", params_where, spec.name));
+    p.stages.push_back(std::move(spec));
+  }
+
+  // The chain: each stage's inputs must be written by an earlier stage ("x?" marks an optional input).
+  std::set<std::string> provided;
+  for (const auto& st : p.stages) {
+    for (const auto& need : split_names(st.loaded->info().stage->reads)) {
+      if (need.back() == '?') continue;
+      if (!provided.count(need)) {
+        std::vector<std::string> writers;
+        for (const auto& pl : registry.plugins())
+          if (pl.is_stage())
+            for (const auto& w : split_names(pl.info().stage->writes))
+              if (w == need) writers.push_back(pl.name());
+        throw Error(fmt::format("{}:{}: stage '{}' (plugin '{}') reads '{}', which no earlier stage writes{}",
+                                file.string(), st.line, st.name, st.plugin, need,
+                                writers.empty() ? std::string(" (no known plugin writes it)")
+                                                : fmt::format(" (add one of: {} before it)", list(writers))));
+      }
+    }
+    for (const auto& w : split_names(st.loaded->info().stage->writes)) provided.insert(w);
+  }
+
+  if (YAML::Node sweep = root["sweep"]) {
+    if (!sweep.IsMap()) throw Error(fmt::format("{}: 'sweep' must map key paths to lists of values", at(file, sweep)));
+    for (const auto& kv : sweep) {
+      SweepAxis axis;
+      axis.path = kv.first.as<std::string>();
+      if (!kv.second.IsSequence() || kv.second.size() == 0)
+        throw Error(fmt::format("{}: sweep '{}' must be a non-empty list", at(file, kv.first), axis.path));
+      for (const auto& v : kv.second) axis.values.push_back(scalar_text(v));
+      // Check each value now by loading once with it: errors then point at the sweep entry.
+      p.sweep.push_back(axis);
+    }
+  }
+  return p;
+}
+
+std::vector<Overrides> sweep_members(const Pipeline& p) {
+  std::vector<Overrides> members;
+  if (p.sweep.empty()) return members;
+  members.push_back({});
+  for (const auto& axis : p.sweep) {
+    std::vector<Overrides> next;
+    for (const auto& m : members)
+      for (const auto& v : axis.values) {
+        Overrides o = m;
+        o.emplace_back(axis.path, v);
+        next.push_back(o);
+      }
+    members.swap(next);
+  }
+  return members;
+}
+
+std::string member_label(const Overrides& member) {
+  std::string label;
+  for (const auto& [k, v] : member) {
+    std::string key = k.substr(k.rfind('.') + 1), val;
+    for (char c : v)
+      if (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+') val += c;
+    label += (label.empty() ? "" : "_") + key + "=" + val;
+  }
+  return label.empty() ? "base" : label;
+}
+
+std::string resolved_yaml(const Pipeline& p) {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  e << YAML::Key << "name" << YAML::Value << p.name;
+  if (!p.description.empty()) e << YAML::Key << "description" << YAML::Value << p.description;
+  e << YAML::Key << "source" << YAML::Value << p.file.string();
+  e << YAML::Key << "settings" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "seed" << YAML::Value << p.seed;
+  e << YAML::Key << "temperature_c" << YAML::Value << p.temperature_c;
+  e << YAML::Key << "fidelity" << YAML::Value << p.fidelity;
+  e << YAML::EndMap;
+  if (!p.overrides.empty()) {
+    e << YAML::Key << "overrides" << YAML::Value << YAML::BeginSeq;
+    for (const auto& [k, v] : p.overrides) e << fmt::format("{}={}", k, v);
+    e << YAML::EndSeq;
+  }
+  e << YAML::Key << "stages" << YAML::Value << YAML::BeginSeq;
+  for (const auto& s : p.stages) {
+    const auto& info = s.loaded->info();
+    e << YAML::BeginMap;
+    e << YAML::Key << "name" << YAML::Value << s.name;
+    e << YAML::Key << "plugin" << YAML::Value << s.plugin;
+    e << YAML::Key << "version" << YAML::Value << info.version;
+    e << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
+    for (int k = 0; k < info.param_count; ++k) {
+      const auto& spec = info.params[k];
+      e << YAML::Key << spec.name << YAML::Value;
+      if (spec.type == CREEPDEM_PARAM_TEXT) e << s.params.texts[k];
+      else if (std::isinf(s.params.numbers[k])) e << (s.params.numbers[k] > 0 ? ".inf" : "-.inf");
+      else e << fmt::format("{:.17g}", s.params.numbers[k]);
+      if (spec.type == CREEPDEM_PARAM_NUMBER && spec.unit && *spec.unit && std::string(spec.unit) != "1")
+        e << YAML::Comment(spec.unit);
+    }
+    e << YAML::EndMap << YAML::EndMap;
+  }
+  e << YAML::EndSeq << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+}  // namespace creepdem

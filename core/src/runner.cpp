@@ -1,0 +1,283 @@
+#include <creepdem/atomic_file.hpp>
+#include <creepdem/errors.hpp>
+#include <creepdem/json.hpp>
+#include <creepdem/output_hdf5.hpp>
+#include <creepdem/output_vtk.hpp>
+#include <creepdem/runner.hpp>
+#include <creepdem/stage_host.hpp>
+#include <fmt/format.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <sstream>
+#include <sys/utsname.h>
+
+#ifndef CREEPDEM_GIT_COMMIT
+#define CREEPDEM_GIT_COMMIT "unknown"
+#endif
+
+namespace creepdem {
+namespace fs = std::filesystem;
+
+namespace {
+volatile int g_interrupt = 0;
+extern "C" void on_signal(int) { g_interrupt = 1; }
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string hms(double s) {
+  if (!(s >= 0) || s > 1e7) return "?";
+  const int t = int(s + 0.5);
+  return t >= 3600 ? fmt::format("{}h{:02d}m{:02d}s", t / 3600, t / 60 % 60, t % 60)
+                   : fmt::format("{}m{:02d}s", t / 60, t % 60);
+}
+
+std::string machine_text() {
+  utsname u{};
+  uname(&u);
+  std::string cpu;
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  return fmt::format("{} {} {}, {} hardware threads, {}", u.sysname, u.release, u.machine,
+                     std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)), cpu.empty() ? "unknown CPU" : cpu);
+}
+
+// Progress on a terminal: one line rewritten in place, at most 4 times a second.
+struct ProgressLine {
+  bool tty = isatty(STDERR_FILENO) != 0;
+  bool quiet = false;
+  Clock::time_point stage_start = Clock::now(), last = Clock::now() - std::chrono::seconds(1);
+  std::string prefix;
+  bool dirty = false;
+  void update(double f, const std::string& what) {
+    if (quiet || !tty) return;
+    if (Clock::now() - last < std::chrono::milliseconds(250) && f < 1) return;
+    last = Clock::now();
+    const double el = seconds_since(stage_start);
+    const double eta = f > 1e-3 ? el * (1 - f) / f : -1;
+    fmt::print(stderr, "\r\033[K{} {:5.1f}%  elapsed {}  left {}  {}", prefix, 100 * f, hms(el), hms(eta), what);
+    dirty = true;
+  }
+  void end() {
+    if (dirty) fmt::print(stderr, "\r\033[K");
+    dirty = false;
+  }
+};
+
+std::string summary_json(const Pipeline& p, const StageHost& host, const std::vector<std::pair<std::string, double>>& stage_times,
+                         double wall_s, int threads) {
+  std::string s = "{\n";
+  s += fmt::format("  \"pipeline\": {},\n  \"source\": {},\n  \"seed\": {},\n  \"temperature_c\": {},\n  \"fidelity\": {},\n",
+                   json::escape(p.name), json::escape(p.file.string()), p.seed, json::number(p.temperature_c),
+                   json::escape(p.fidelity));
+  s += "  \"results\": {";
+  for (size_t k = 0; k < host.results.size(); ++k) {
+    const auto& [key, v] = host.results[k];
+    s += fmt::format("{}\n    {}: {}", k ? "," : "", json::escape(key),
+                     std::holds_alternative<double>(v) ? json::number(std::get<double>(v))
+                                                       : json::escape(std::get<std::string>(v)));
+  }
+  s += "\n  },\n  \"stages\": [";
+  for (size_t k = 0; k < p.stages.size(); ++k)
+    s += fmt::format("{}\n    {{\"name\": {}, \"plugin\": {}, \"version\": {}, \"wall_s\": {}}}", k ? "," : "",
+                     json::escape(p.stages[k].name), json::escape(p.stages[k].plugin),
+                     json::escape(p.stages[k].loaded->info().version),
+                     json::number(k < stage_times.size() ? stage_times[k].second : 0));
+  s += "\n  ],\n";
+  s += fmt::format("  \"specimen\": {{\"particles\": {}, \"clumps\": {}, \"contacts\": {}, \"mass_scale\": {}}},\n",
+                   host.world.particles.size(), host.world.clumps.size(), host.world.active_contacts(),
+                   json::number(host.world.settings.mass_scale));
+  s += fmt::format("  \"provenance\": {{\"creepdem_commit\": {}, \"machine\": {}, \"threads\": {}, \"wall_s\": {}}}\n",
+                   json::escape(build_commit()), json::escape(machine_text()), threads, json::number(wall_s));
+  return s + "}\n";
+}
+
+std::string curves_csv(const std::vector<CurveRow>& rows, const std::string& prefix = "") {
+  std::string s = "curve,time_s,stress_mpa,temperature_c,strain\n";
+  for (const auto& r : rows)
+    s += fmt::format("{}{},{:.9g},{:.9g},{:.9g},{:.9g}\n", prefix, r.curve, r.time_s, r.stress_mpa, r.temperature_c,
+                     r.strain);
+  return s;
+}
+
+struct SingleResult {
+  std::vector<CurveRow> curves;
+  std::string summary;
+};
+
+SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const fs::path& out, const RunOptions& opt) {
+  ensure_writable_dir(out);
+  const auto t0 = Clock::now();
+  const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  omp_set_num_threads(threads);
+  StageHost host(registry, p.seed, p.temperature_c, out);
+  host.interrupt_flag = &g_interrupt;
+  std::string log_text;
+  auto log = [&](const std::string& line) {
+    const std::string stamped = fmt::format("[{:8.2f} s] {}", seconds_since(t0), line);
+    log_text += stamped + "\n";
+  };
+  ProgressLine progress;
+  progress.quiet = opt.quiet;
+  host.on_progress = [&](double f, const std::string& what) { progress.update(f, what); };
+  host.on_log = [&](const std::string& line) { log(line); };
+  log(fmt::format("pipeline {} ({}), seed {}, {} C, fidelity {}, {} threads", p.name, p.file.string(), p.seed,
+                  p.temperature_c, p.fidelity, threads));
+  std::vector<std::pair<std::string, double>> stage_times;
+  for (size_t k = 0; k < p.stages.size(); ++k) {
+    const auto& st = p.stages[k];
+    // Each stage draws from its own stream: adding a stage does not change the others' random numbers.
+    host.reseed(p.seed * 1000003ULL + k * 7919ULL + 1);
+    progress.prefix = fmt::format("[{}/{} {}]", k + 1, p.stages.size(), st.name);
+    progress.stage_start = Clock::now();
+    if (!opt.quiet) fmt::print(stderr, "{} ...\n", progress.prefix);
+    const auto ts = Clock::now();
+    log(fmt::format("stage {} ({} {}) starts", st.name, st.plugin, st.loaded->info().version));
+    try {
+      host.run_stage(*st.loaded, st.params, fmt::format("{}:{}: stage '{}'", p.file.string(), st.line, st.name));
+    } catch (...) {
+      progress.end();
+      write_text_atomic((out / "log.txt").string(), log_text);
+      throw;
+    }
+    progress.end();
+    stage_times.emplace_back(st.name, seconds_since(ts));
+    log(fmt::format("stage {} done in {:.2f} s ({} particles, {} contacts)", st.name, stage_times.back().second,
+                    host.world.particles.size(), host.world.active_contacts()));
+  }
+  const double wall = seconds_since(t0);
+
+  // Results: HDF5 (time series + final snapshot), VTK, summary, curves, resolved pipeline, log.
+  {
+    ResultsFile h5((out / "results.h5").string());
+    h5.set_run_attributes({{"pipeline", p.name}, {"source", p.file.string()}, {"seed", std::to_string(p.seed)},
+                           {"fidelity", p.fidelity}, {"creepdem_commit", build_commit()}});
+    const auto& ts = host.series;
+    for (size_t c = 0; c < ts.names.size(); ++c)
+      if (ts.names[c] != "time") h5.add_series(ts.names[c], ts.units[c]);
+    // The file's first column is time; a recorded column named "time" is used as it, else the row index.
+    int time_col = -1;
+    for (size_t c = 0; c < ts.names.size(); ++c)
+      if (ts.names[c] == "time") time_col = int(c);
+    for (size_t r = 0; r < ts.rows.size(); ++r) {
+      std::vector<double> row;
+      row.push_back(time_col >= 0 ? ts.rows[r][time_col] : double(r));
+      for (size_t c = 0; c < ts.names.size(); ++c)
+        if (int(c) != time_col) row.push_back(ts.rows[r][c]);
+      h5.append_row(row);
+    }
+    if (opt.snapshots) h5.write_snapshot(host.world);
+    h5.close();
+  }
+  if (opt.snapshots) {
+    fs::create_directories(out / "snapshots");
+    write_particles_vtk((out / "snapshots" / "final_particles.vtu").string(), host.world);
+    write_contacts_vtk((out / "snapshots" / "final_contacts.vtu").string(), host.world);
+  }
+  SingleResult result;
+  result.curves = host.curves;
+  result.summary = summary_json(p, host, stage_times, wall, threads);
+  write_text_atomic((out / "curves.csv").string(), curves_csv(host.curves));
+  write_text_atomic((out / "summary.json").string(), result.summary);
+  write_text_atomic((out / "resolved.yaml").string(), resolved_yaml(p));
+  log(fmt::format("done in {:.2f} s", seconds_since(t0)));
+  write_text_atomic((out / "log.txt").string(), log_text);
+  return result;
+}
+
+}  // namespace
+
+volatile int* interrupt_flag() { return &g_interrupt; }
+
+std::string build_commit() { return CREEPDEM_GIT_COMMIT; }
+
+void ensure_writable_dir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(fmt::format("output folder {} cannot be created: {}", dir.string(), ec.message()));
+  if (access(dir.c_str(), W_OK) != 0)
+    throw Error(fmt::format("output folder {} is not writable: {}", dir.string(), std::strerror(errno)));
+}
+
+RunSummary run_pipeline_file(const fs::path& file, const PluginRegistry& registry, const Overrides& overrides,
+                             const RunOptions& options) {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const auto t0 = Clock::now();
+  const Pipeline p = load_pipeline(file, registry, overrides);
+  RunSummary rs;
+  rs.out_dir = options.out_dir.empty() ? fs::path("results") / p.name : options.out_dir;
+
+  if (!p.studies.empty()) {  // a pipeline of pipelines
+    ensure_writable_dir(rs.out_dir);
+    Overrides inherited;
+    for (const auto& [k, v] : overrides)
+      if (k.rfind("settings.", 0) == 0) inherited.emplace_back(k, v);
+    if (std::none_of(inherited.begin(), inherited.end(), [](const auto& kv) { return kv.first == "settings.fidelity"; }))
+      inherited.emplace_back("settings.fidelity", p.fidelity);
+    std::string index = "{\n  \"pipeline\": " + json::escape(p.name) + ",\n  \"studies\": [";
+    for (size_t k = 0; k < p.studies.size(); ++k) {
+      const fs::path sub = file.parent_path() / p.studies[k];
+      if (!options.quiet) fmt::print(stderr, "== study {}/{}: {}\n", k + 1, p.studies.size(), sub.string());
+      RunOptions o = options;
+      o.out_dir = rs.out_dir / sub.stem();
+      const RunSummary r = run_pipeline_file(sub, registry, inherited, o);
+      index += fmt::format("{}\n    {{\"study\": {}, \"folder\": {}, \"wall_s\": {}}}", k ? "," : "",
+                           json::escape(sub.stem().string()), json::escape(sub.stem().string()), json::number(r.wall_s));
+      rs.members += r.members;
+    }
+    rs.wall_s = seconds_since(t0);
+    index += fmt::format("\n  ],\n  \"wall_s\": {}\n}}\n", json::number(rs.wall_s));
+    write_text_atomic((rs.out_dir / "summary.json").string(), index);
+    return rs;
+  }
+
+  const auto members = sweep_members(p);
+  if (members.empty()) {
+    run_single(p, registry, rs.out_dir, options);
+    rs.wall_s = seconds_since(t0);
+    return rs;
+  }
+  // Validate every member before running any (a bad value fails now, not after hours).
+  std::vector<Pipeline> loaded;
+  for (const auto& m : members) {
+    Overrides all = overrides;
+    all.insert(all.end(), m.begin(), m.end());
+    loaded.push_back(load_pipeline(file, registry, all));
+  }
+  ensure_writable_dir(rs.out_dir);
+  std::string combined = "curve,time_s,stress_mpa,temperature_c,strain\n";
+  std::string sweep = "{\n  \"pipeline\": " + json::escape(p.name) + ",\n  \"members\": [";
+  for (size_t k = 0; k < members.size(); ++k) {
+    const std::string label = fmt::format("{:03d}_{}", k + 1, member_label(members[k]));
+    if (!options.quiet) fmt::print(stderr, "== sweep member {}/{}: {}\n", k + 1, members.size(), label);
+    const SingleResult r = run_single(loaded[k], registry, rs.out_dir / label, options);
+    const std::string csv = curves_csv(r.curves, label + "/");
+    combined += csv.substr(csv.find('\n') + 1);
+    std::string overrides_json;
+    for (const auto& [key, v] : members[k])
+      overrides_json += fmt::format("{}{}: {}", overrides_json.empty() ? "" : ", ", json::escape(key), json::escape(v));
+    std::string indented;
+    std::istringstream in(r.summary);
+    for (std::string line; std::getline(in, line);) indented += (indented.empty() ? "" : "\n      ") + line;
+    sweep += fmt::format("{}\n    {{\"member\": {}, \"overrides\": {{{}}}, \"summary\": {}}}", k ? "," : "",
+                         json::escape(label), overrides_json, indented);
+  }
+  rs.members = members.size();
+  rs.wall_s = seconds_since(t0);
+  sweep += fmt::format("\n  ],\n  \"wall_s\": {}\n}}\n", json::number(rs.wall_s));
+  write_text_atomic((rs.out_dir / "curves.csv").string(), combined);
+  write_text_atomic((rs.out_dir / "sweep_summary.json").string(), sweep);
+  write_text_atomic((rs.out_dir / "resolved.yaml").string(), resolved_yaml(p));
+  return rs;
+}
+
+}  // namespace creepdem
