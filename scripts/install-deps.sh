@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libfmt-dev libcli11-dev
   libhdf5-dev hdf5-tools
   libboost-test-dev
+  nlohmann-json3-dev
   gnuplot-nox
 )
 # Optional extras: set CREEPDEM_EXTRA_PACKAGES="lammps" etc. to add more (used by bench/).

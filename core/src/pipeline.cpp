@@ -342,7 +342,24 @@ std::string resolved_yaml(const Pipeline& p) {
     }
     e << YAML::EndMap << YAML::EndMap;
   }
-  e << YAML::EndSeq << YAML::EndMap;
+  e << YAML::EndSeq;
+  // The report section travels with the results so `creepdem report RUN_DIR` needs nothing else.
+  if (p.report) e << YAML::Key << "report" << YAML::Value << p.report;
+  if (!p.sweep.empty()) {
+    e << YAML::Key << "sweep" << YAML::Value << YAML::BeginMap;
+    for (const auto& a : p.sweep) {
+      e << YAML::Key << a.path << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (const auto& v : a.values) e << v;
+      e << YAML::EndSeq;
+    }
+    e << YAML::EndMap;
+  }
+  if (!p.studies.empty()) {
+    e << YAML::Key << "studies" << YAML::Value << YAML::BeginSeq;
+    for (const auto& st : p.studies) e << st;
+    e << YAML::EndSeq;
+  }
+  e << YAML::EndMap;
   return std::string(e.c_str()) + "\n";
 }
 

@@ -237,6 +237,7 @@ RunSummary run_pipeline_file(const fs::path& file, const PluginRegistry& registr
     rs.wall_s = seconds_since(t0);
     index += fmt::format("\n  ],\n  \"wall_s\": {}\n}}\n", json::number(rs.wall_s));
     write_text_atomic((rs.out_dir / "summary.json").string(), index);
+    write_text_atomic((rs.out_dir / "resolved.yaml").string(), resolved_yaml(p));
     return rs;
   }
 

@@ -1,0 +1,6 @@
+#!/usr/bin/env bash
+# Installs, builds and runs the whole test suite (what CI runs).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/build.sh
+ctest --test-dir build --output-on-failure -j"$(nproc)"
