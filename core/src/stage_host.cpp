@@ -2,6 +2,7 @@
 // acts on its World, blackboard and results. Errors never escape as exceptions: they become a non-zero
 // return and a message for last_error().
 #include <creepdem/errors.hpp>
+#include <creepdem/output_hdf5.hpp>
 #include <creepdem/stage_host.hpp>
 #include <fmt/format.h>
 
@@ -281,10 +282,13 @@ int c_set_time(void* h, double t) {
 int c_run_steps(void* h, uint64_t n) {
   return guarded(h, 1, [&] {
     World& w = W(h);
+    const uint64_t every = std::max<uint64_t>(1, H(h).fault_check_interval);
     for (uint64_t s = 0; s < n; ++s) {
       if ((s & 63) == 0 && c_interrupted(h)) throw Error("interrupted");
       w.step();
+      if ((w.step_count % every) == 0) H(h).check_faults();
     }
+    H(h).check_faults();
     return 0;
   });
 }
@@ -373,6 +377,23 @@ StageHost::StageHost(const PluginRegistry& registry, uint64_t seed, double tempe
 StageHost::~StageHost() = default;
 
 const creepdem_host_api* StageHost::api() const { return &kApi; }
+
+void StageHost::check_faults() {
+  const auto fault = faults.check(world);
+  if (!fault) return;
+  std::string where;
+  try {
+    const auto file = output_dir_ / fmt::format("fault_step{}.h5", world.step_count);
+    ResultsFile h5(file.string());
+    h5.set_run_attribute("fault", fault->what);
+    h5.write_snapshot(world);
+    h5.close();
+    where = fmt::format("; state written to {}", file.string());
+  } catch (const std::exception& e) {
+    where = fmt::format("; the state could not be written: {}", e.what());
+  }
+  throw Error(fault->what + where);
+}
 
 void StageHost::run_stage(const LoadedPlugin& plugin, const ResolvedParams& params, const std::string& where) {
   if (!plugin.is_stage()) throw Error(fmt::format("{}: plugin '{}' is not a stage", where, plugin.name()));

@@ -1,6 +1,7 @@
 // The engine side of the stage host API: owns the World for one run, the blackboard, results and the
 // random stream, and hands stage plugins a creepdem_host_api table that acts on them.
 #pragma once
+#include <creepdem/faults.hpp>
 #include <creepdem/plugin_loader.hpp>
 #include <creepdem/stage_abi.h>
 #include <creepdem/world.hpp>
@@ -62,6 +63,12 @@ class StageHost {
 
   // Error text for the C API (last_error).
   std::string last_error;
+
+  // Numerical faults are looked for every `fault_check_interval` steps of run_steps; on a fault the run
+  // stops with the monitor's message and an HDF5 snapshot to inspect (fault_step<N>.h5 in the output folder).
+  FaultMonitor faults;
+  uint64_t fault_check_interval = 100;
+  void check_faults();
 
  private:
   const PluginRegistry& registry_;

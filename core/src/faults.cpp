@@ -1,0 +1,44 @@
+#include <creepdem/faults.hpp>
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace creepdem {
+
+std::optional<Fault> FaultMonitor::check(const World& w) {
+  const auto& P = w.particles;
+  for (size_t p = 0; p < P.size(); ++p) {
+    if (!P.pos[p].allFinite() || !P.vel[p].allFinite() || !P.force[p].allFinite())
+      return Fault{fmt::format("particle {} has a non-finite position, velocity or force at step {} (t = {:.6g} s): "
+                               "the time step {:.3g} s is probably above the critical step {:.3g} s",
+                               p, w.step_count, w.time, w.settings.dt, w.critical_timestep()),
+                   int64_t(p), -1};
+  }
+  const auto& C = w.pairs;
+  for (size_t k = 0; k < C.size(); ++k) {
+    if (!(C.flags[k] & kActive)) continue;
+    const int32_t i = C.i[k], j = C.j[k];
+    const double rmin = j >= 0 ? std::min(P.radius[i], P.radius[j]) : P.radius[i];
+    if (C.overlap[k] > limits_.max_overlap_fraction * rmin)
+      return Fault{fmt::format("contact {} ({} {} and {}) overlaps by {:.3g} m = {:.0f}% of the smaller radius at step {} "
+                               "(limit {:.0f}%): the contacts are too soft for the load or the step is too large",
+                               k, j >= 0 ? "particles" : "particle", i,
+                               j >= 0 ? std::to_string(j) : fmt::format("wall '{}'", w.walls[-j - 1].name), C.overlap[k],
+                               100 * C.overlap[k] / rmin, w.step_count, 100 * limits_.max_overlap_fraction),
+                   i, int64_t(k)};
+  }
+  const double ke = w.kinetic_energy();
+  if (!std::isfinite(ke)) return Fault{fmt::format("kinetic energy is not finite at step {}", w.step_count), -1, -1};
+  if (last_kinetic_ > limits_.kinetic_floor && ke > limits_.max_kinetic_jump * last_kinetic_) {
+    const double before = last_kinetic_;
+    last_kinetic_ = ke;
+    return Fault{fmt::format("kinetic energy jumped from {:.3g} J to {:.3g} J (x{:.3g}) by step {}: the integration is "
+                             "unstable (time step {:.3g} s, critical {:.3g} s)",
+                             before, ke, ke / before, w.step_count, w.settings.dt, w.critical_timestep()),
+                 -1, -1};
+  }
+  last_kinetic_ = ke;
+  return std::nullopt;
+}
+
+}  // namespace creepdem

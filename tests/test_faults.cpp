@@ -1,0 +1,84 @@
+// Numerical faults stop a run with a clear message and a snapshot: a time step above critical, and a load
+// the contacts cannot carry.
+#define BOOST_TEST_MODULE faults
+#include <boost/test/unit_test.hpp>
+#include <creepdem/errors.hpp>
+#include <creepdem/stage_host.hpp>
+
+#include <filesystem>
+
+namespace fs = std::filesystem;
+using namespace creepdem;
+
+namespace {
+const PluginRegistry& registry() {
+  static PluginRegistry r(std::vector<fs::path>{CREEPDEM_PLUGIN_DIR});
+  return r;
+}
+fs::path outdir(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("creepdem_test_faults_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+// Two mortar spheres of 1 mm pressed together, linear contacts of stiffness k.
+void two_spheres(StageHost& host, double k) {
+  const auto* api = host.api();
+  const double a[3] = {0, 0, 0}, b[3] = {0.95e-3, 0, 0};
+  api->add_sphere(&host, a, 0.5e-3, 2300, kMortar, -1);
+  api->add_sphere(&host, b, 0.5e-3, 2300, kMortar, -1);
+  const char* keys[] = {"k_n"};
+  const double vals[] = {k};
+  const int m = api->add_contact_model(&host, "linear", 1, keys, vals);
+  BOOST_REQUIRE_GE(m, 0);
+  api->assign_contacts(&host, kMortar, kMortar, m, 0);
+  // Bonded, so an unstable step cannot end the contact by throwing the spheres apart; a small push.
+  BOOST_REQUIRE_EQUAL(api->bond_current_contacts(&host), 1u);
+  api->reassign_contact_models(&host);
+  api->velocities(&host)[0] = 1e-3;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(time_step_above_critical_is_caught) {
+  StageHost host(registry(), 1, 40, outdir("dt"));
+  two_spheres(host, 1e6);
+  const auto* api = host.api();
+  const double dtc = api->critical_timestep(&host);
+  BOOST_REQUIRE_GT(dtc, 0.0);
+  api->set_timestep(&host, 5 * dtc);
+  host.fault_check_interval = 10;
+  const int rc = api->run_steps(&host, 100000);
+  BOOST_TEST(rc != 0);
+  const std::string msg = api->last_error(&host);
+  BOOST_TEST_MESSAGE("fault: " << msg);
+  BOOST_TEST((msg.find("critical") != std::string::npos || msg.find("overlaps") != std::string::npos));
+  BOOST_TEST(msg.find("fault_step") != std::string::npos);  // a snapshot to inspect
+  BOOST_TEST(host.world.step_count < 100000u);              // it stopped early
+  // The same system at half the critical step runs without a fault.
+  StageHost ok(registry(), 1, 40, outdir("dt_ok"));
+  two_spheres(ok, 1e6);
+  ok.api()->set_timestep(&ok, 0.5 * ok.api()->critical_timestep(&ok));
+  BOOST_TEST(ok.api()->run_steps(&ok, 2000) == 0);
+}
+
+BOOST_AUTO_TEST_CASE(excessive_overlap_is_caught) {
+  StageHost host(registry(), 1, 40, outdir("overlap"));
+  const auto* api = host.api();
+  const double x[3] = {0, 0, 0.5e-3}, p[3] = {0, 0, 0}, n[3] = {0, 0, 1};
+  api->add_sphere(&host, x, 0.5e-3, 2300, kMortar, -1);
+  api->add_wall(&host, "bottom", p, n);
+  const char* keys[] = {"k_n"};
+  const double vals[] = {1.0};  // far too soft for the load below
+  const int m = api->add_contact_model(&host, "linear", 1, keys, vals);
+  api->assign_wall_contacts(&host, kMortar, m, 0);
+  const double g[3] = {0, 0, -1e3};
+  api->set_gravity(&host, g);
+  api->set_local_damping(&host, 0.7);
+  api->set_timestep(&host, 1e-4);
+  const int rc = api->run_steps(&host, 200000);
+  BOOST_TEST(rc != 0);
+  const std::string msg = api->last_error(&host);
+  BOOST_TEST_MESSAGE("fault: " << msg);
+  BOOST_TEST(msg.find("overlaps") != std::string::npos);
+  BOOST_TEST(msg.find("wall 'bottom'") != std::string::npos);
+}
