@@ -1,0 +1,56 @@
+// A quasi-static creep integrator for bonded viscoelastic networks: time steps set by accuracy, not by the
+// critical step of an explicit scheme.
+//
+// Each step solves static equilibrium at the end of the step. Over a step of length dt every contact law in
+// use is affine in the end-of-step relative displacement (the Burger's elements are integrated exactly for a
+// displacement ramp; a linear spring is trivially so), so the contact force is F = a + b du with a the force
+// the contact would carry if nothing moved (the relaxed force) and b its effective stiffness over dt. Both
+// are measured by calling the contact plugin itself on a copy of the contact's history (no plugin needs to
+// know about this solver). The assembled system K dq = f (6 DOF per body: translation and rotation; one per
+// loaded wall) is solved by conjugate gradients. The step is then committed through the ordinary force
+// loop (velocities dq/dt over dt), so the plugins' histories advance exactly as in an explicit run.
+// Unbonded contacts that would pull are released (active set) and the step re-solved.
+#pragma once
+#include <creepdem/world.hpp>
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace creepdem {
+
+// A wall moved by a prescribed compressive stress over an area (the loading platen), instead of held.
+struct WallLoad {
+  int wall = -1;
+  double stress = 0;  // Pa, compressive > 0
+  double area = 0;    // m^2
+};
+
+struct QuasiStaticOptions {
+  double cg_tolerance = 1e-9;  // relative residual of the conjugate-gradient solve
+  int cg_max_iterations = 20000;
+  int active_set_passes = 8;
+  double probe = 1e-9;  // m: displacement used to measure each contact's effective stiffness (exact when affine)
+};
+
+struct QuasiStaticStats {
+  int cg_iterations = 0;
+  double cg_error = 0;
+  int active_set_passes = 0;
+  size_t dofs = 0, contacts = 0, released = 0;
+  double residual_after = 0;  // max out-of-balance force after the commit, N (geometric nonlinearity, slip)
+};
+
+class QuasiStaticSolver {
+ public:
+  QuasiStaticSolver(World& world, QuasiStaticOptions options = {});
+  // Advances the world by dt in equilibrium with `loads` (other walls held in place).
+  QuasiStaticStats step(double dt, const std::vector<WallLoad>& loads);
+
+ private:
+  World& w_;
+  QuasiStaticOptions opt_;
+  Eigen::VectorXd last_solution_;  // warm start: creep increments change slowly from step to step
+  double last_dt_ = 1;
+};
+
+}  // namespace creepdem

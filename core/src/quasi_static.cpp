@@ -1,0 +1,298 @@
+#include <creepdem/errors.hpp>
+#include <creepdem/quasi_static.hpp>
+#include <fmt/format.h>
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/Sparse>
+#include <cmath>
+
+namespace creepdem {
+
+namespace {
+using Mat36 = Eigen::Matrix<double, 3, 6>;
+
+Mat3 cross_matrix(const Vec3& r) {
+  Mat3 m;
+  m << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
+  return m;
+}
+// Displacement of the point at arm r of a body with generalised displacement (u, theta): u + theta x r.
+Mat36 point_map(const Vec3& r) {
+  Mat36 g;
+  g.leftCols<3>().setIdentity();
+  g.rightCols<3>() = -cross_matrix(r);
+  return g;
+}
+
+// What one contact contributes over a step: F_i = f0 + Kc * (d_j - d_i) at the contact point.
+struct Linearised {
+  Vec3 f0;
+  Mat3 kc;
+  double an, bn;  // normal force at no motion, and its slope in the overlap increment
+};
+}  // namespace
+
+QuasiStaticSolver::QuasiStaticSolver(World& world, QuasiStaticOptions options) : w_(world), opt_(options) {}
+
+QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>& loads) {
+  if (!(dt > 0)) throw Error(fmt::format("quasi-static step: dt = {} must be > 0", dt));
+  World& w = w_;
+  auto& P = w.particles;
+  auto& C = w.pairs;
+  w.settings.dt = dt;
+  // Current geometry of every contact (normal, overlap), and new contacts activated, by a force pass of
+  // zero length: it moves no history forward (a pass of length dt here would relax every contact at rest
+  // once more per step).
+  w.settings.dt = 0;
+  w.compute_forces();
+  w.settings.dt = dt;
+
+  // Bodies: every free sphere and every clump has 6 DOF; fixed spheres none; each loaded wall one.
+  std::vector<int> body_of(P.size(), -1);
+  int nb = 0;
+  for (size_t p = 0; p < P.size(); ++p)
+    if (P.clump[p] < 0 && !P.fixed[p]) body_of[p] = nb++;
+  const int first_clump = nb;
+  for (size_t p = 0; p < P.size(); ++p)
+    if (P.clump[p] >= 0) body_of[p] = first_clump + P.clump[p];
+  nb += int(w.clumps.size());
+  std::vector<int> wall_dof(w.walls.size(), -1);
+  for (size_t l = 0; l < loads.size(); ++l) {
+    if (loads[l].wall < 0 || size_t(loads[l].wall) >= w.walls.size())
+      throw Error(fmt::format("quasi-static step: no wall {}", loads[l].wall));
+    wall_dof[loads[l].wall] = 6 * nb + int(l);
+  }
+  const int ndof = 6 * nb + int(loads.size());
+  auto body_centre = [&](int32_t p) -> Vec3 { return P.clump[p] >= 0 ? w.clumps[P.clump[p]].pos : P.pos[p]; };
+
+  // Linearise every active contact by probing its contact law on a copy of its history.
+  const size_t np = C.size();
+  std::vector<Linearised> lin(np);
+  std::vector<uint8_t> use(np, 0);
+  const int H = C.history_stride;
+  const Vec3 L = w.box.length();
+  std::vector<double> scratch(H);
+  for (size_t k = 0; k < np; ++k) {
+    if (!(C.flags[k] & kActive)) continue;
+    const int32_t i = C.i[k], j = C.j[k];
+    const ContactModel& m = w.models[C.model[k]];
+    const double* params = m.params(C.param_set[k]);
+    const Vec3& n = C.normal[k];
+    creepdem_contact_input in{};
+    in.dt = dt;
+    in.overlap = C.overlap[k];
+    for (int d = 0; d < 3; ++d) in.normal[d] = n[d];
+    in.radius_i = P.radius[i];
+    in.radius_j = j >= 0 ? P.radius[j] : 0.0;
+    const double mi = P.clump[i] >= 0 ? w.clumps[P.clump[i]].mass : P.mass[i];
+    const double mj = j >= 0 ? (P.clump[j] >= 0 ? w.clumps[P.clump[j]].mass : P.mass[j]) : 0.0;
+    in.mass_eff = j >= 0 ? mi * mj / (mi + mj) : mi;
+    in.bonded = (C.flags[k] & kBonded) ? 1 : 0;
+    in.phase_pair = j >= 0 ? P.phase[i] * kPhaseCount + P.phase[j] : 100 + P.phase[i];
+    auto probe = [&](double d_overlap, const Vec3& shear) {
+      std::copy_n(C.history.data() + k * H, H, scratch.data());
+      creepdem_contact_input q = in;
+      q.overlap += d_overlap;
+      q.overlap_rate = d_overlap / dt;
+      for (int d = 0; d < 3; ++d) q.shear_velocity[d] = shear[d] / dt;
+      creepdem_contact_output out{};
+      m.info->contact->compute(params, &q, scratch.data(), &out);
+      return std::make_pair(out.normal_force, Vec3(out.shear_force[0], out.shear_force[1], out.shear_force[2]));
+    };
+    const auto [fn0, fs0] = probe(0, Vec3::Zero());
+    const auto [fn1, fs1_unused] = probe(opt_.probe, Vec3::Zero());
+    (void)fs1_unused;
+    Vec3 t = n.unitOrthogonal();
+    const auto [fn2_unused, fs2] = probe(0, opt_.probe * t);
+    (void)fn2_unused;
+    Linearised& li = lin[k];
+    li.an = fn0;
+    li.bn = (fn1 - fn0) / opt_.probe;
+    const double bs = (fs2 - fs0).dot(t) / opt_.probe;
+    const Vec3 fs_plane = fs0 - fs0.dot(n) * n;
+    li.f0 = -fn0 * n + fs_plane;
+    // Normal: F_i = -(an + bn dun) n with dun = -(n . dd), so the normal part of Kc is bn n n^T.
+    li.kc = li.bn * n * n.transpose() + bs * (Mat3::Identity() - n * n.transpose());
+    use[k] = 1;
+  }
+
+  QuasiStaticStats stats;
+  stats.dofs = size_t(ndof);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(ndof);
+  for (int pass = 0; pass < opt_.active_set_passes; ++pass) {
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(np * 72);
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(ndof);
+    auto add_block = [&](int ra, int ca, const Eigen::MatrixXd& b) {
+      for (int r = 0; r < b.rows(); ++r)
+        for (int c = 0; c < b.cols(); ++c)
+          if (b(r, c) != 0) trip.emplace_back(ra + r, ca + c, b(r, c));
+    };
+    size_t in_use = 0;
+    for (size_t k = 0; k < np; ++k) {
+      if (!use[k]) continue;
+      ++in_use;
+      const int32_t i = C.i[k], j = C.j[k];
+      const Vec3& n = C.normal[k];
+      const double half = 0.5 * C.overlap[k];
+      const Vec3 contact = P.pos[i] + (P.radius[i] - half) * n;
+      const Linearised& li = lin[k];
+      // Side i (force F_i acts on it), side j (force -F_i). Displacement d = d_j - d_i.
+      const int bi = body_of[i];
+      Mat36 gi = point_map(contact - body_centre(i));
+      Vec3 known = Vec3::Zero();  // prescribed displacement of j's side (moving walls)
+      int bj = -1, wj = -1;
+      Mat36 gj;
+      Eigen::Vector3d gw;
+      if (j >= 0) {
+        bj = body_of[j];
+        // j's centre seen from i's side of a periodic boundary: use the lever arm from j's own centre.
+        const Vec3 arm_j = P.clump[j] >= 0 ? Vec3(P.pos[j] - body_centre(j) - (P.radius[j] - half) * n)
+                                           : Vec3(-(P.radius[j] - half) * n);
+        gj = point_map(arm_j);
+      } else {
+        const int wall = -j - 1;
+        wj = wall_dof[wall];
+        gw = w.walls[wall].normal;
+        if (wj < 0) known = w.walls[wall].velocity * dt;
+      }
+      (void)L;
+      const Vec3 f0 = li.f0 + li.kc * known;
+      if (bi >= 0) {
+        add_block(6 * bi, 6 * bi, gi.transpose() * li.kc * gi);
+        f.segment<6>(6 * bi) += gi.transpose() * f0;
+      }
+      if (bj >= 0) {
+        add_block(6 * bj, 6 * bj, gj.transpose() * li.kc * gj);
+        f.segment<6>(6 * bj) -= gj.transpose() * f0;
+        if (bi >= 0) {
+          const Eigen::Matrix<double, 6, 6> kij = -(gi.transpose() * li.kc * gj);
+          add_block(6 * bi, 6 * bj, kij);
+          add_block(6 * bj, 6 * bi, kij.transpose());
+        }
+      }
+      if (wj >= 0) {
+        add_block(wj, wj, Eigen::Matrix<double, 1, 1>(gw.transpose() * li.kc * gw));
+        f[wj] -= gw.dot(f0);
+        if (bi >= 0) {
+          const Eigen::Matrix<double, 6, 1> kiw = -(gi.transpose() * li.kc * gw);
+          add_block(6 * bi, wj, kiw);
+          add_block(wj, 6 * bi, kiw.transpose());
+        }
+      }
+    }
+    // External loads: gravity on bodies, the prescribed stress on loaded walls (pushing along their normal).
+    if (w.settings.gravity.squaredNorm() > 0) {
+      for (size_t p = 0; p < P.size(); ++p)
+        if (P.clump[p] < 0 && body_of[p] >= 0) f.segment<3>(6 * body_of[p]) += P.mass[p] * w.settings.gravity;
+      for (size_t c = 0; c < w.clumps.size(); ++c)
+        f.segment<3>(6 * (first_clump + int(c))) += w.clumps[c].mass * w.settings.gravity;
+    }
+    for (size_t l = 0; l < loads.size(); ++l) f[6 * nb + int(l)] += loads[l].stress * loads[l].area;
+
+    Eigen::SparseMatrix<double> K(ndof, ndof);
+    K.setFromTriplets(trip.begin(), trip.end());
+    // A body with no stiff direction (a floating sphere; the specimen's free lateral rigid modes on
+    // frictionless platens) would make K singular: tie every DOF to its place with a spring many orders
+    // softer than the contacts, which changes the answer by that ratio only.
+    double mean_t = 0, mean_r = 0;
+    int cnt_t = 0, cnt_r = 0;
+    for (int d = 0; d < 6 * nb; ++d) {
+      const double v = K.coeff(d, d);
+      if (v > 0) (d % 6 < 3 ? (mean_t += v, ++cnt_t) : (mean_r += v, ++cnt_r));
+    }
+    mean_t = cnt_t ? mean_t / cnt_t : 1.0;
+    mean_r = cnt_r ? mean_r / cnt_r : 1.0;
+    std::vector<Eigen::Triplet<double>> reg;
+    for (int d = 0; d < 6 * nb; ++d) reg.emplace_back(d, d, 1e-10 * (d % 6 < 3 ? mean_t : mean_r));
+    for (size_t l = 0; l < loads.size(); ++l) reg.emplace_back(6 * nb + int(l), 6 * nb + int(l), 1e-10 * mean_t);
+    Eigen::SparseMatrix<double> R(ndof, ndof);
+    R.setFromTriplets(reg.begin(), reg.end());
+    K += R;
+
+    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
+    cg.setTolerance(opt_.cg_tolerance);
+    cg.setMaxIterations(opt_.cg_max_iterations);
+    cg.compute(K);
+    if (last_solution_.size() == ndof) q = cg.solveWithGuess(f, last_solution_ * (dt / last_dt_));
+    else q = cg.solve(f);
+    stats.cg_iterations += int(cg.iterations());
+    stats.cg_error = cg.error();
+    stats.contacts = in_use;
+    stats.active_set_passes = pass + 1;
+    if (cg.info() != Eigen::Success && cg.error() > 1e3 * opt_.cg_tolerance)
+      throw Error(fmt::format("quasi-static step at t = {:.6g} s: the equilibrium solve did not converge "
+                              "({} iterations, relative residual {:.3g}); is part of the specimen unsupported?",
+                              w.time, cg.iterations(), cg.error()));
+    // Active set: an unbonded contact whose predicted normal force is tensile is released, and we re-solve.
+    size_t released = 0;
+    for (size_t k = 0; k < np; ++k) {
+      if (!use[k] || (C.flags[k] & kBonded)) continue;
+      const int32_t i = C.i[k], j = C.j[k];
+      const Vec3& n = C.normal[k];
+      const double half = 0.5 * C.overlap[k];
+      const Vec3 contact = P.pos[i] + (P.radius[i] - half) * n;
+      Vec3 di = Vec3::Zero(), dj = Vec3::Zero();
+      if (body_of[i] >= 0) di = point_map(contact - body_centre(i)) * q.segment<6>(6 * body_of[i]);
+      if (j >= 0 && body_of[j] >= 0) {
+        const Vec3 arm_j = P.clump[j] >= 0 ? Vec3(P.pos[j] - body_centre(j) - (P.radius[j] - half) * n)
+                                           : Vec3(-(P.radius[j] - half) * n);
+        dj = point_map(arm_j) * q.segment<6>(6 * body_of[j]);
+      } else if (j < 0) {
+        const int wall = -j - 1;
+        dj = wall_dof[wall] >= 0 ? Vec3(w.walls[wall].normal * q[wall_dof[wall]]) : Vec3(w.walls[wall].velocity * dt);
+      }
+      const double dun = -n.dot(dj - di);
+      if (lin[k].an + lin[k].bn * dun < 0) use[k] = 0, ++released;
+    }
+    stats.released += released;
+    if (released == 0) break;
+  }
+  last_solution_ = q;
+  last_dt_ = dt;
+
+  // Commit: move bodies and walls by the solution, with velocities dq/dt, and run the ordinary force loop
+  // so every contact law advances its history over dt exactly as in an explicit step.
+  for (size_t p = 0; p < P.size(); ++p) {
+    if (P.clump[p] >= 0 || body_of[p] < 0) continue;
+    const auto qb = q.segment<6>(6 * body_of[p]);
+    P.pos[p] += qb.head<3>();
+    P.vel[p] = qb.head<3>() / dt;
+    P.omega[p] = qb.tail<3>() / dt;
+  }
+  for (size_t c = 0; c < w.clumps.size(); ++c) {
+    Clump& cl = w.clumps[c];
+    const auto qb = q.segment<6>(6 * (first_clump + int(c)));
+    cl.pos += qb.head<3>();
+    cl.vel = qb.head<3>() / dt;
+    const Vec3 rot = qb.tail<3>();
+    cl.omega = rot / dt;
+    if (rot.norm() > 0) cl.orientation = (Quat(Eigen::AngleAxisd(rot.norm(), rot.normalized())) * cl.orientation).normalized();
+  }
+  w.sync_clump_members();
+  std::vector<Vec3> wall_velocity(w.walls.size());
+  for (size_t k = 0; k < w.walls.size(); ++k) {
+    Wall& wl = w.walls[k];
+    wall_velocity[k] = wl.velocity;
+    const Vec3 move = wall_dof[k] >= 0 ? Vec3(wl.normal * q[wall_dof[k]]) : Vec3(wl.velocity * dt);
+    wl.point += move;
+    wl.velocity = move / dt;
+  }
+  w.time += dt;
+  w.compute_forces();
+  // Quasi-static: no motion carries over; walls get back their prescribed velocities.
+  for (size_t p = 0; p < P.size(); ++p) P.vel[p].setZero(), P.omega[p].setZero();
+  for (auto& cl : w.clumps) cl.vel.setZero(), cl.omega.setZero();
+  w.sync_clump_members();
+  for (size_t k = 0; k < w.walls.size(); ++k) w.walls[k].velocity = wall_dof[k] >= 0 ? Vec3::Zero() : wall_velocity[k];
+  ++w.step_count;
+
+  double worst = 0;
+  for (size_t p = 0; p < P.size(); ++p)
+    if (P.clump[p] < 0 && body_of[p] >= 0) worst = std::max(worst, (P.force[p] + P.mass[p] * w.settings.gravity).norm());
+  for (const auto& cl : w.clumps) worst = std::max(worst, (cl.force + cl.mass * w.settings.gravity).norm());
+  stats.residual_after = worst;
+  return stats;
+}
+
+}  // namespace creepdem
