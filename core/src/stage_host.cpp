@@ -339,6 +339,18 @@ int c_snapshot(void* h, const char* label) {
   });
 }
 
+int c_quasi_static_step(void* h, double dt, int wall, double stress, double area, double* stats) {
+  if (!valid_wall(h, wall)) return 1;
+  return guarded(h, 1, [&] {
+    StageHost& host = H(h);
+    if (!host.quasi_static) host.quasi_static = std::make_unique<QuasiStaticSolver>(host.world);
+    const QuasiStaticStats st = host.quasi_static->step(dt, {WallLoad{wall, stress, area}});
+    if (stats) stats[0] = st.cg_iterations, stats[1] = st.residual_after, stats[2] = double(st.released);
+    host.check_faults();
+    return 0;
+  });
+}
+
 const creepdem_host_api kApi = [] {
   creepdem_host_api a{};
   a.abi_major = CREEPDEM_ABI_MAJOR;
@@ -366,6 +378,7 @@ const creepdem_host_api kApi = [] {
   a.kinetic_energy = c_ke, a.stored_energy = c_se, a.active_contact_count = c_active;
   a.set_result = c_set_result, a.set_result_text = c_set_result_text, a.add_curve_row = c_add_curve_row;
   a.record = c_record, a.snapshot = c_snapshot;
+  a.quasi_static_step = c_quasi_static_step;
   return a;
 }();
 

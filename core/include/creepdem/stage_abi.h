@@ -117,6 +117,12 @@ typedef struct creepdem_host_api {
    * with the same names each time. */
   int (*record)(void* h, size_t n, const char* const* names, const char* const* units, const double* values);
   int (*snapshot)(void* h, const char* label); /* HDF5 + VTK snapshot of particles and contacts now */
+
+  /* --- quasi-static creep (core/include/creepdem/quasi_static.hpp) ---------------------------------- */
+  /* Advances time by dt in static equilibrium, with `wall` pushed by a compressive stress (Pa) over `area`
+   * (m^2) and every other wall held (or moved at its prescribed velocity). stats (may be NULL) receives
+   * [conjugate-gradient iterations, max out-of-balance force after the step (N), contacts released]. */
+  int (*quasi_static_step)(void* h, double dt, int wall, double stress, double area, double* stats);
 } creepdem_host_api;
 
 #ifdef __cplusplus

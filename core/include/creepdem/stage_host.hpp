@@ -3,6 +3,7 @@
 #pragma once
 #include <creepdem/faults.hpp>
 #include <creepdem/plugin_loader.hpp>
+#include <creepdem/quasi_static.hpp>
 #include <creepdem/stage_abi.h>
 #include <creepdem/world.hpp>
 
@@ -69,6 +70,9 @@ class StageHost {
   FaultMonitor faults;
   uint64_t fault_check_interval = 100;
   void check_faults();
+
+  // The quasi-static integrator, made on first use (it keeps a warm start between steps).
+  std::unique_ptr<QuasiStaticSolver> quasi_static;
 
  private:
   const PluginRegistry& registry_;
