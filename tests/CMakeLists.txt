@@ -1,5 +1,7 @@
 # Boost.Test suites, one executable per file test_*.cpp, each registered with CTest.
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# Tests load plugins at run time: building a test builds every plugin and the CLI first.
+get_property(plugin_targets GLOBAL PROPERTY CREEPDEM_PLUGIN_TARGETS)
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -10,6 +12,7 @@ foreach(src ${TEST_SOURCES})
     CREEPDEM_FIXTURE_DIR="${CMAKE_CURRENT_BINARY_DIR}/stage_fixtures"
     CREEPDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     CREEPDEM_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  add_dependencies(${name} creepdem ${plugin_targets})
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()

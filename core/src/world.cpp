@@ -53,8 +53,16 @@ void World::assign_wall(int phase, int model, uint32_t set) {
   wall_assign[phase] = {model, set};
 }
 
+// A force pass of zero length: current geometry and contacts, no history moved forward in time.
+static void refresh_contacts(World& w) {
+  const double dt = w.settings.dt;
+  w.settings.dt = 0;
+  w.compute_forces();
+  w.settings.dt = dt;
+}
+
 size_t World::bond_current_contacts() {
-  compute_forces();
+  refresh_contacts(*this);
   size_t n = 0;
   for (size_t k = 0; k < pairs.size(); ++k)
     if ((pairs.flags[k] & kActive) && pairs.j[k] >= 0) {

@@ -34,7 +34,7 @@ class StageContext {
  public:
   StageContext(const creepdem_plugin_info* info, const double* numbers, const char* const* texts,
                const creepdem_host_api* host, void* h)
-      : info_(info), numbers_(numbers), texts_(texts), api(host), h(h) {}
+      : api(host), h(h), info_(info), numbers_(numbers), texts_(texts) {}
 
   double number(const char* key) const { return numbers_[index(key)]; }
   std::string text(const char* key) const { return texts_[index(key)] ? texts_[index(key)] : ""; }

@@ -1,0 +1,1 @@
+creepdem_add_plugin(burgers SOURCES burgers.cpp)
