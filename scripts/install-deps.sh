@@ -9,6 +9,7 @@ packages=(
   libhdf5-dev hdf5-tools
   libboost-test-dev
   nlohmann-json3-dev
+  libopenmpi-dev openmpi-bin
   gnuplot-nox
 )
 # Optional extras: set CREEPDEM_EXTRA_PACKAGES="lammps" etc. to add more (used by bench/).

@@ -1,6 +1,7 @@
 // `creepdem run PIPELINE.yaml [--out DIR] [--set key.path=value ...] [--threads N] [--seed N] [--fidelity F]`
 // and `creepdem validate PIPELINE.yaml [--set ...]`.
 #include <creepdem/pipeline.hpp>
+#include <creepdem/ranks.hpp>
 #include <creepdem/runner.hpp>
 #include <fmt/format.h>
 
@@ -44,7 +45,7 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
     opt.quiet = a->quiet;
     opt.snapshots = !a->no_snapshots;
     const RunSummary r = run_pipeline_file(a->pipeline, reg, a->overrides(), opt);
-    fmt::print("run finished in {:.1f} s: {}\n", r.wall_s, r.out_dir.string());
+    if (ranks::rank() == 0) fmt::print("run finished in {:.1f} s: {}\n", r.wall_s, r.out_dir.string());
     return 0;
   };
 }

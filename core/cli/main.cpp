@@ -3,6 +3,7 @@
 #include "commands.hpp"
 
 #include <creepdem/errors.hpp>
+#include <creepdem/ranks.hpp>
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -22,16 +23,18 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  int rc = 1;
   try {
     for (auto* sub : app.get_subcommands())
       for (size_t k = 0; k < actions.size(); ++k)
-        if (sub->get_name() == creepdem::cli::command_name(k)) return actions[k]();
-    return 1;
+        if (sub->get_name() == creepdem::cli::command_name(k)) rc = actions[k]();
   } catch (const creepdem::Error& e) {
     fmt::print(stderr, "creepdem: error: {}\n", e.what());
-    return 2;
+    rc = 2;
   } catch (const std::exception& e) {
     fmt::print(stderr, "creepdem: internal error: {}\n", e.what());
-    return 3;
+    rc = 3;
   }
+  creepdem::ranks::finalize();
+  return rc;
 }

@@ -3,9 +3,11 @@
 #include <creepdem/json.hpp>
 #include <creepdem/output_hdf5.hpp>
 #include <creepdem/output_vtk.hpp>
+#include <creepdem/ranks.hpp>
 #include <creepdem/runner.hpp>
 #include <creepdem/stage_host.hpp>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <omp.h>
 #include <unistd.h>
 
@@ -193,6 +195,43 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
   return result;
 }
 
+// The sweep's combined files, assembled from the member folders on disk: the same whether the members ran
+// here, on other MPI ranks, or in an earlier interrupted run. Timing and machine details stay in the members'
+// own summaries so the sweep summary is identical between a serial and a parallel run.
+void write_sweep_outputs(const Pipeline& p, const std::vector<Overrides>& members, const std::vector<std::string>& labels,
+                         const fs::path& out) {
+  std::string combined = "curve,time_s,stress_mpa,temperature_c,strain\n";
+  nlohmann::json sweep;
+  sweep["pipeline"] = p.name;
+  sweep["members"] = nlohmann::json::array();
+  for (size_t k = 0; k < members.size(); ++k) {
+    const fs::path dir = out / labels[k];
+    std::ifstream csv(dir / "curves.csv");
+    std::string line;
+    std::getline(csv, line);  // header
+    while (std::getline(csv, line))
+      if (!line.empty()) combined += labels[k] + "/" + line + "\n";
+    std::ifstream js(dir / "summary.json");
+    nlohmann::json member;
+    try {
+      member = nlohmann::json::parse(js);
+    } catch (const std::exception& e) {
+      throw Error(fmt::format("{}: unreadable member summary: {}", (dir / "summary.json").string(), e.what()));
+    }
+    member.erase("provenance");
+    for (auto& st : member["stages"]) st.erase("wall_s");
+    nlohmann::json entry;
+    entry["member"] = labels[k];
+    entry["overrides"] = nlohmann::json::object();
+    for (const auto& [key, v] : members[k]) entry["overrides"][key] = v;
+    entry["summary"] = member;
+    sweep["members"].push_back(entry);
+  }
+  write_text_atomic((out / "curves.csv").string(), combined);
+  write_text_atomic((out / "sweep_summary.json").string(), sweep.dump(2) + "\n");
+  write_text_atomic((out / "resolved.yaml").string(), resolved_yaml(p));
+}
+
 }  // namespace
 
 volatile int* interrupt_flag() { return &g_interrupt; }
@@ -242,8 +281,9 @@ RunSummary run_pipeline_file(const fs::path& file, const PluginRegistry& registr
   }
 
   const auto members = sweep_members(p);
-  if (members.empty()) {
-    run_single(p, registry, rs.out_dir, options);
+  if (members.empty()) {  // one run: rank 0 does it, other ranks (if any) wait
+    if (ranks::rank() == 0) run_single(p, registry, rs.out_dir, options);
+    ranks::barrier();
     rs.wall_s = seconds_since(t0);
     return rs;
   }
@@ -255,29 +295,35 @@ RunSummary run_pipeline_file(const fs::path& file, const PluginRegistry& registr
     loaded.push_back(load_pipeline(file, registry, all));
   }
   ensure_writable_dir(rs.out_dir);
-  std::string combined = "curve,time_s,stress_mpa,temperature_c,strain\n";
-  std::string sweep = "{\n  \"pipeline\": " + json::escape(p.name) + ",\n  \"members\": [";
+  std::vector<std::string> labels;
+  for (size_t k = 0; k < members.size(); ++k) labels.push_back(fmt::format("{:03d}_{}", k + 1, member_label(members[k])));
+  // Members are spread over MPI ranks round-robin; a member whose folder already holds its results (an
+  // earlier, interrupted sweep) is not run again.
+  const int rank = ranks::rank(), nranks = ranks::size();
+  std::string failure;
   for (size_t k = 0; k < members.size(); ++k) {
-    const std::string label = fmt::format("{:03d}_{}", k + 1, member_label(members[k]));
-    if (!options.quiet) fmt::print(stderr, "== sweep member {}/{}: {}\n", k + 1, members.size(), label);
-    const SingleResult r = run_single(loaded[k], registry, rs.out_dir / label, options);
-    const std::string csv = curves_csv(r.curves, label + "/");
-    combined += csv.substr(csv.find('\n') + 1);
-    std::string overrides_json;
-    for (const auto& [key, v] : members[k])
-      overrides_json += fmt::format("{}{}: {}", overrides_json.empty() ? "" : ", ", json::escape(key), json::escape(v));
-    std::string indented;
-    std::istringstream in(r.summary);
-    for (std::string line; std::getline(in, line);) indented += (indented.empty() ? "" : "\n      ") + line;
-    sweep += fmt::format("{}\n    {{\"member\": {}, \"overrides\": {{{}}}, \"summary\": {}}}", k ? "," : "",
-                         json::escape(label), overrides_json, indented);
+    if (int(k % size_t(nranks)) != rank) continue;
+    const fs::path dir = rs.out_dir / labels[k];
+    if (fs::exists(dir / "summary.json") && fs::exists(dir / "curves.csv")) {
+      if (!options.quiet) fmt::print(stderr, "== sweep member {}/{}: {} (finished earlier, kept)\n", k + 1, members.size(), labels[k]);
+      continue;
+    }
+    if (!options.quiet)
+      fmt::print(stderr, "== sweep member {}/{}: {}{}\n", k + 1, members.size(), labels[k],
+                 nranks > 1 ? fmt::format(" (rank {})", rank) : "");
+    try {
+      run_single(loaded[k], registry, dir, options);
+    } catch (const std::exception& e) {
+      failure = fmt::format("sweep member {}: {}", labels[k], e.what());
+      break;
+    }
   }
+  if (ranks::any(!failure.empty())) throw Error(failure.empty() ? "another rank's sweep member failed" : failure);
+  ranks::barrier();
   rs.members = members.size();
+  if (rank == 0) write_sweep_outputs(p, members, labels, rs.out_dir);
+  ranks::barrier();
   rs.wall_s = seconds_since(t0);
-  sweep += fmt::format("\n  ],\n  \"wall_s\": {}\n}}\n", json::number(rs.wall_s));
-  write_text_atomic((rs.out_dir / "curves.csv").string(), combined);
-  write_text_atomic((rs.out_dir / "sweep_summary.json").string(), sweep);
-  write_text_atomic((rs.out_dir / "resolved.yaml").string(), resolved_yaml(p));
   return rs;
 }
 
