@@ -1,0 +1,44 @@
+# Uniaxial compression creep at 0.6 MPa and 40 C (Ye et al. 2020, sections 2.3 and 3.4, Figures 6 and 9).
+name: creep_validation
+description: >-
+  The digital specimen (coarse aggregate clumps from Table 1, mortar spheres, 4 % air voids) under a constant
+  0.6 MPa for 3 h at 40 C, with Burger's contacts from Table 2 through Eq. 1 and Eq. 2.
+settings: {seed: 1, temperature_c: 40, fidelity: default}
+fidelity:
+  # quick: a 20 x 20 x 40 mm specimen (same shape, 1/8 of the volume) with 3 mm mortar spheres, for the tests;
+  # default: 20 x 20 x 40 mm with 2 mm mortar spheres; full: the paper's 40 x 40 x 80 mm with L = 1 mm.
+  quick:
+    stages.gradation.lx: 20 mm
+    stages.gradation.ly: 20 mm
+    stages.gradation.lz: 40 mm
+    stages.gradation.mortar_diameter: 3 mm
+  default:
+    stages.gradation.lx: 20 mm
+    stages.gradation.ly: 20 mm
+    stages.gradation.lz: 40 mm
+    stages.gradation.mortar_diameter: 2 mm
+  full:
+    stages.gradation.mortar_diameter: 1 mm
+stages:
+  - plugin: gradation
+  - plugin: clumps
+  - plugin: mortar_fill
+  - plugin: air_voids
+  - plugin: contact_assignment
+  - plugin: loading
+    params: {stress: 0.6 MPa, duration: 3 h}
+  - plugin: postprocess
+report:
+  title: "Creep validation: uniaxial creep at 0.6 MPa, 40 C"
+  paper: "Sections 2.3 and 3.4, Figures 6 and 9"
+  text: >-
+    The paper's laboratory curve (Figure 6) is not published as data; the text gives its initial and isokinetic
+    creep rates, which are compared here with ours.
+  figures:
+    - {id: strain, title: "Axial strain vs time", paper: "Figure 9: simulated and laboratory creep at 0.6 MPa, 40 C", x: time_s, y: strain, x_label: "time (s)",
+       y_label: "axial strain", curves: "*"}
+    - {id: compliance, title: "Creep compliance vs time", paper: "Figure 9: simulated and laboratory creep at 0.6 MPa, 40 C", x: time_s, y: compliance,
+       x_label: "time (s)", y_label: "creep compliance (1/MPa)", curves: "*"}
+  compare:
+    - {key: creep_rate_initial_per_s, label: "initial creep rate", paper: 3.67e-6, unit: "1/s", where: "Section 2.3"}
+    - {key: creep_rate_isokinetic_per_s, label: "isokinetic creep rate", paper: 1.37e-7, unit: "1/s", where: "Section 2.3"}
