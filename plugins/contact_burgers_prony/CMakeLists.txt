@@ -1,0 +1,1 @@
+creepdem_add_plugin(burgers_prony SOURCES prony.cpp)

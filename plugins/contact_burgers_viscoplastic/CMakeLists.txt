@@ -1,0 +1,1 @@
+creepdem_add_plugin(burgers_viscoplastic SOURCES viscoplastic.cpp)
