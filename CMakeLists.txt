@@ -44,6 +44,7 @@ add_subdirectory(core)
 add_subdirectory(plugins)
 add_subdirectory(tests)
 add_subdirectory(bench)
+add_subdirectory(reports)
 
 # Install: CLI, plugins, the plugin SDK headers and a CMake package for out-of-tree plugins.
 include(GNUInstallDirs)

@@ -4,7 +4,8 @@
 # entry point, and installs it into <prefix>/lib/creepdem/plugins, where an installed creepdem looks
 # (<exe dir>/../lib/creepdem/plugins, see default_plugin_dirs()).
 # In the creepdem tree the library goes to the build's plugins/ folder; out of tree (after
-# find_package(creepdem)) to the current binary folder, unless OUTPUT_DIRECTORY says otherwise.
+# find_package(creepdem)) to the current binary folder. With OUTPUT_DIRECTORY it goes there and is NOT
+# installed: that is for test fixtures, which must stay out of every real plugin folder.
 include_guard(GLOBAL)
 
 # The install destinations below (and the creepdem executable's) need GNUInstallDirs; this file is
@@ -37,6 +38,7 @@ function(creepdem_add_plugin name)
                         CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON)
   if(ARG_OUTPUT_DIRECTORY)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIRECTORY})
+    return()
   elseif(DEFINED CREEPDEM_PLUGIN_OUTPUT_DIR)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CREEPDEM_PLUGIN_OUTPUT_DIR})
   else()

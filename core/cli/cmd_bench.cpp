@@ -1,5 +1,6 @@
 // `creepdem bench hooke-box --packing FILE --steps N [--threads T] [--json]`: the DEM anchors' Hooke-box
-// benchmark on the real engine (see bench/README.md and creepdem/bench_hooke_box.hpp).
+// benchmark on the real engine (see bench/README.md and creepdem/bench_hooke_box.hpp). JSON prints pressures
+// and energies in shortest round-trip form, so two runs can be compared bit for bit.
 #include <creepdem/bench_hooke_box.hpp>
 #include <fmt/format.h>
 
@@ -36,11 +37,11 @@ void print_text(const HookeBoxResult& r) {
 }
 
 void print_json(const HookeBoxResult& r) {
-  fmt::print("{{\"particles\": {}, \"contacts\": {}, \"pressure_pa\": {:.6f}, \"wall_s\": {:.6f}, "
+  fmt::print("{{\"particles\": {}, \"contacts\": {}, \"pressure_pa\": {}, \"wall_s\": {:.6f}, "
              "\"particle_steps_per_s\": {:.6g}, \"contact_updates_per_s\": {:.6g}, \"steps\": {}, \"threads\": {}, "
              "\"neighbor_builds\": {}, \"bytes_per_particle\": {:.1f}, \"bytes_per_contact\": {:.1f}, "
              "\"bytes_per_pair\": {:.1f}, \"pairs\": {}, \"contacts_first\": {}, \"contacts_last\": {}, "
-             "\"pressure_step0_pa\": {:.6f}, \"pzz_pa\": {:.6f}, \"kinetic_energy_j\": {:.9g}}}\n",
+             "\"pressure_step0_pa\": {}, \"pzz_pa\": {}, \"kinetic_energy_j\": {}}}\n",
              r.particles, r.contacts_mean, r.last.pressure, r.wall_s, r.particle_steps_per_s,
              r.contact_updates_per_s, r.steps, r.threads, r.neighbor_builds, r.bytes_per_particle,
              r.bytes_per_contact, r.bytes_per_pair, r.pairs, r.first.contacts, r.last.contacts, r.first.pressure,

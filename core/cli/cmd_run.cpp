@@ -2,6 +2,7 @@
 // and `creepdem validate PIPELINE.yaml [--set ...]`.
 #include <creepdem/pipeline.hpp>
 #include <creepdem/ranks.hpp>
+#include <creepdem/report.hpp>
 #include <creepdem/runner.hpp>
 #include <fmt/format.h>
 
@@ -15,7 +16,7 @@ struct RunArgs {
   std::vector<std::string> sets;
   int threads = 0;
   int64_t seed = -1;
-  bool quiet = false, no_snapshots = false;
+  bool quiet = false, no_snapshots = false, no_report = false;
   Overrides overrides() const {
     Overrides o;
     if (!fidelity.empty()) o.emplace_back("settings.fidelity", fidelity);
@@ -37,6 +38,7 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
   sub->add_option("--fidelity", a->fidelity, "quick | default | full")->check(CLI::IsMember({"quick", "default", "full"}));
   sub->add_flag("--quiet", a->quiet, "no progress display");
   sub->add_flag("--no-snapshots", a->no_snapshots, "skip the VTK/HDF5 particle snapshots");
+  sub->add_flag("--no-report", a->no_report, "skip the report (make it later with `creepdem report DIR`)");
   return [a, &common]() {
     PluginRegistry reg(common.plugin_dirs());
     RunOptions opt;
@@ -45,7 +47,12 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
     opt.quiet = a->quiet;
     opt.snapshots = !a->no_snapshots;
     const RunSummary r = run_pipeline_file(a->pipeline, reg, a->overrides(), opt);
-    if (ranks::rank() == 0) fmt::print("run finished in {:.1f} s: {}\n", r.wall_s, r.out_dir.string());
+    if (ranks::rank() != 0) return 0;
+    fmt::print("run finished in {:.1f} s: {}\n", r.wall_s, r.out_dir.string());
+    if (!a->no_report) {
+      write_report(r.out_dir);
+      fmt::print("report: {}\n", (r.out_dir / "report" / "index.html").string());
+    }
     return 0;
   };
 }

@@ -25,6 +25,7 @@ void register_commands(CLI::App& app, Common& common, std::vector<std::function<
   const std::pair<const char*, Adder> table[] = {
       {"run", &add_run_command},
       {"validate", &add_validate_command},
+      {"report", &add_report_command},
       {"plugins", &add_plugins_command},
       {"bench", &add_bench_command},
       {"demo", &add_demo_command},

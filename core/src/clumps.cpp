@@ -97,11 +97,12 @@ void World::integrate_clump_rotations(double h, bool drift) {
     Lb += h * tb;
     if (drift) {
       Quat q = c.orientation;
-      rotate_about_body_axis(2, 0.5 * h, I, q, Lb);
-      rotate_about_body_axis(1, 0.5 * h, I, q, Lb);
-      rotate_about_body_axis(0, 2.0 * h, I, q, Lb);
-      rotate_about_body_axis(1, 0.5 * h, I, q, Lb);
-      rotate_about_body_axis(2, 0.5 * h, I, q, Lb);
+      const double dt = 2 * h;  // drift durations dt/2, dt/2, dt, dt/2, dt/2
+      rotate_about_body_axis(2, h, I, q, Lb);
+      rotate_about_body_axis(1, h, I, q, Lb);
+      rotate_about_body_axis(0, dt, I, q, Lb);
+      rotate_about_body_axis(1, h, I, q, Lb);
+      rotate_about_body_axis(2, h, I, q, Lb);
       c.orientation = q.normalized();
     }
     c.omega = c.orientation.toRotationMatrix() * Lb.cwiseQuotient(I);

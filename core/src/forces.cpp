@@ -1,130 +1,346 @@
 // The force loop: for every pair in the list, contact geometry and relative motion, the contact law
 // (a plugin, called through its C table), and the forces and torques on both sides.
-// Pass 1 (parallel) computes each pair's force into the pair list; pass 2 (serial, deterministic order)
-// adds them to particles and walls.
+//
+// One parallel pass over the pair list (OpenMP, static schedule over blocks of pairs). Each thread takes its
+// share of the blocks and, per block:
+//   1. geometry: distance, overlap and normal of every pair, listing contacts and non-contacts apart by index
+//      arithmetic (whether two spheres touch is unpredictable: a branch on it in the long contact loop would
+//      stall the pipeline);
+//   2. non-contacts: no force, and a contact that has just ended forgets its history;
+//   3. contacts: relative velocity, the contact law, and the forces and torques added to the thread's sums.
+// Each pair's result is also stored in the pair list (fn, fs, normal, overlap: what diagnostics read).
+// Thread 0 adds straight into the particle arrays, the other threads into private arrays that are then added
+// to the particles' in thread order. The result depends on the thread count but never on timing, so two runs
+// with the same thread count are bit-identical.
+//
+// The kernel works on raw arrays copied into locals (PairKernel) and on plain 3-vectors held in registers:
+// the contact law is an opaque call, after which the compiler must otherwise reload everything it cannot
+// prove unchanged.
 #include <creepdem/errors.hpp>
 #include <creepdem/world.hpp>
 #include <fmt/format.h>
+#include <omp.h>
 
 #include <cmath>
 
 namespace creepdem {
 
 namespace {
+
+struct V3 {
+  double x, y, z;
+};
+inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+inline double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+inline V3 load(const double* p) { return {p[0], p[1], p[2]}; }
+inline void store(double* p, V3 v) { p[0] = v.x, p[1] = v.y, p[2] = v.z; }
+inline void add_to(double* p, V3 v) { p[0] += v.x, p[1] += v.y, p[2] += v.z; }
+inline void subtract_from(double* p, V3 v) { p[0] -= v.x, p[1] -= v.y, p[2] -= v.z; }
+
 // Keeps a tangent history vector in the current tangent plane with its length unchanged: the contact
 // frame has rotated, the stored shear has not changed (objectivity under rigid rotation).
-inline void rotate_into_plane(double* h, const Vec3& n) {
-  Vec3 v(h[0], h[1], h[2]);
-  const double len2 = v.squaredNorm();
+inline void rotate_into_plane(double* h, V3 n) {
+  const V3 v0 = load(h);
+  const double len2 = dot(v0, v0);
   if (len2 == 0) return;
-  v -= v.dot(n) * n;
-  const double now2 = v.squaredNorm();
-  if (now2 > 0) v *= std::sqrt(len2 / now2);
-  h[0] = v[0], h[1] = v[1], h[2] = v[2];
+  const V3 v = v0 - dot(v0, n) * n;
+  const double now2 = dot(v, v);
+  store(h, now2 > 0 ? std::sqrt(len2 / now2) * v : v);
 }
+
+// Pairs per block: the block's geometry stays in L1.
+constexpr size_t kBlock = 64;
+
+// The geometry pass's output for one block: the contacts (with normal and overlap) and the other pairs.
+struct BlockGeometry {
+  uint32_t contact[kBlock];
+  V3 normal[kBlock];
+  double overlap[kBlock];
+  uint32_t separated[kBlock];
+  size_t contacts = 0, separations = 0;
+  creepdem_contact_input input[kBlock];
+  uint8_t assigned[kBlock];  // 0: no model assigned for this contact's phases (an error, reported after)
+  creepdem_contact_output output[kBlock];
+};
+
+// Where one thread adds its pairs' forces (x, y, z per particle or wall).
+struct SumsView {
+  double* force;
+  double* torque;
+  double* wall_force;
+  double* wall_stiffness;
+};
+
+// One thread's force and torque sums per particle, and its sums per wall.
+struct ThreadSums {
+  std::vector<Vec3> force, torque;
+  std::vector<Vec3> wall_force;
+  std::vector<double> wall_stiffness;
+};
+// The sums of threads other than 0 live here: each OpenMP worker keeps its arrays between calls, so they
+// are allocated once, and two Worlds stepped from different threads never share them.
+thread_local ThreadSums tl_sums;
+
+inline double* xyz(std::vector<Vec3>& v) { return v.data()->data(); }
+inline const double* xyz(const std::vector<Vec3>& v) { return v.data()->data(); }
+
+// The World's arrays as the force loop reads and writes them.
+struct PairKernel {
+  // particles
+  const double *x, *v, *w, *radius, *mass;
+  const int32_t* clump;
+  const uint8_t* phase;
+  const Clump* clumps;
+  // pairs
+  const int32_t *pi, *pj;
+  const int8_t* image[3];
+  uint8_t* flags;
+  uint16_t* model;
+  uint32_t* param_set;
+  double *history, *fn, *fs, *normal, *overlap;
+  int H;
+  // the rest of the world
+  const Wall* walls;
+  const ContactModel* models;
+  const ContactAssignment (*particle_assign)[kPhaseCount];
+  const ContactAssignment* wall_assign;
+  bool periodic;
+  V3 L;
+  double dt;
+  int* unassigned;
+
+  // Pass 1: distance, overlap and normal of pairs [k0, k1); contacts are overlapping or bonded pairs.
+  void geometry(size_t k0, size_t k1, BlockGeometry& g) const {
+    const double *X = x, *Rad = radius;
+    size_t nc = 0, ns = 0;
+    for (size_t k = k0; k < k1; ++k) {
+      const int32_t i = pi[k], j = pj[k];
+      const V3 xi = load(X + 3 * size_t(i));
+      V3 n;
+      double ov;
+      if (j >= 0) {
+        V3 d = load(X + 3 * size_t(j)) - xi;
+        if (periodic) d = d + V3{image[0][k] * L.x, image[1][k] * L.y, image[2][k] * L.z};
+        const double dist = std::sqrt(dot(d, d));
+        ov = Rad[i] + Rad[j] - dist;
+        n = dist > 0 ? (1.0 / dist) * d : V3{0, 0, 1};
+      } else {
+        const Wall& wl = walls[-j - 1];
+        const V3 wn = {wl.normal[0], wl.normal[1], wl.normal[2]};
+        ov = Rad[i] - dot(xi - V3{wl.point[0], wl.point[1], wl.point[2]}, wn);
+        n = -1.0 * wn;
+      }
+      // 0 or 1 by arithmetic, not a short-circuit (which the compiler would turn into a branch).
+      const size_t touching = size_t(!(ov <= 0)) | size_t((flags[k] & kBonded) != 0);
+      g.contact[nc] = uint32_t(k);
+      g.normal[nc] = n;
+      g.overlap[nc] = ov;
+      nc += touching;
+      g.separated[ns] = uint32_t(k);
+      ns += 1 - touching;
+    }
+    g.contacts = nc, g.separations = ns;
+  }
+
+  // Pass 2: pairs apart carry no force; a contact that has just ended forgets its history.
+  void separations(const BlockGeometry& g) const {
+    for (size_t s = 0; s < g.separations; ++s) {
+      const size_t k = g.separated[s];
+      if (flags[k] & kActive) {
+        flags[k] = 0;
+        std::fill_n(history + k * H, H, 0.0);
+      }
+      fn[k] = 0;
+      store(fs + 3 * k, {0, 0, 0});
+    }
+  }
+
+  // Pass 3: the law's input of every contact (relative velocity at the contact point, effective mass).
+  void inputs(BlockGeometry& g) const {
+    const double *Vel = v, *Om = w, *Rad = radius, *Mass = mass;
+    const int32_t *I = pi, *J = pj, *Clmp = clump;
+    const uint8_t* Ph = phase;
+    for (size_t c = 0; c < g.contacts; ++c) {
+      const size_t k = g.contact[c];
+      const int32_t i = I[k], j = J[k];
+      const bool wall = j < 0;
+      const V3 n = g.normal[c];
+      const double ov = g.overlap[c];
+      const double rj = wall ? 0.0 : Rad[j];
+      const double ai = Rad[i] - 0.5 * ov;  // lever arms to the contact point
+      const double aj = rj - 0.5 * ov;
+      const double mi = Clmp[i] >= 0 ? clumps[Clmp[i]].mass : Mass[i];
+      // Velocity of j's contact point relative to i's: (v_j + w_j x (-aj n)) - (v_i + w_i x (ai n)).
+      const V3 vi = load(Vel + 3 * size_t(i)) + cross(load(Om + 3 * size_t(i)), ai * n);
+      V3 vrel;
+      double meff;
+      if (!wall) {
+        const double mj = Clmp[j] >= 0 ? clumps[Clmp[j]].mass : Mass[j];
+        meff = mi * mj / (mi + mj);
+        vrel = (load(Vel + 3 * size_t(j)) + cross(load(Om + 3 * size_t(j)), -aj * n)) - vi;
+      } else {
+        meff = mi;
+        const Vec3& vw = walls[-j - 1].velocity;
+        vrel = V3{vw[0], vw[1], vw[2]} - vi;
+      }
+      const double vn = dot(vrel, n);
+      creepdem_contact_input& in = g.input[c];
+      in.dt = dt;
+      in.overlap = ov;
+      in.overlap_rate = -vn;
+      store(in.normal, n);
+      store(in.shear_velocity, vrel - vn * n);
+      in.radius_i = Rad[i];
+      in.radius_j = rj;
+      in.mass_eff = meff;
+      in.bonded = (flags[k] & kBonded) ? 1 : 0;
+      in.phase_pair = wall ? 100 + Ph[i] : Ph[i] * kPhaseCount + Ph[j];
+    }
+  }
+
+  // Pass 4: a new contact gets its model and a fresh history; every tangent history is turned into the
+  // current tangent plane. Done for the whole block before any law runs, so that the divisions and square
+  // roots of many contacts overlap instead of waiting in line before each law.
+  void histories(BlockGeometry& g) const {
+    for (size_t c = 0; c < g.contacts; ++c) {
+      const size_t k = g.contact[c];
+      double* h = history + k * H;
+      g.assigned[c] = 1;
+      if (!(flags[k] & kActive)) {
+        const int32_t i = pi[k], j = pj[k];
+        const ContactAssignment& a = j < 0 ? wall_assign[phase[i]] : particle_assign[phase[i]][phase[j]];
+        if (a.model < 0) {
+#pragma omp atomic write
+          *unassigned = int(k) + 1;
+          g.assigned[c] = 0;
+          continue;
+        }
+        model[k] = uint16_t(a.model);
+        param_set[k] = a.param_set;
+        std::fill_n(h, H, 0.0);
+        const ContactModel& m = models[a.model];
+        m.info->contact->init_history(m.params(a.param_set), &g.input[c], h);
+        flags[k] |= kActive;
+      }
+      for (int off : models[model[k]].tangent_slots) rotate_into_plane(h + off, g.normal[c]);
+    }
+  }
+
+  // Pass 5: every contact through its law.
+  void laws(BlockGeometry& g) const {
+    for (size_t c = 0; c < g.contacts; ++c) {
+      if (!g.assigned[c]) continue;
+      const size_t k = g.contact[c];
+      const ContactModel& m = models[model[k]];
+      g.output[c] = creepdem_contact_output{};
+      m.info->contact->compute(m.params(param_set[k]), &g.input[c], history + k * H, &g.output[c]);
+    }
+  }
+
+  // Pass 6: each contact's force stored in the pair list and added to `sums` for both sides.
+  void apply(const BlockGeometry& g, const SumsView& sums) const {
+    double *F = sums.force, *T = sums.torque;
+    for (size_t c = 0; c < g.contacts; ++c) {
+      const size_t k = g.contact[c];
+      const creepdem_contact_output& out = g.output[c];
+      if (!g.assigned[c]) continue;
+      if (out.status == 1) {  // the bond broke: the pair continues as an ordinary, unbonded candidate
+        flags[k] = 0;
+        std::fill_n(history + k * H, H, 0.0);
+        fn[k] = 0;
+        store(fs + 3 * k, {0, 0, 0});
+        continue;
+      }
+      const int32_t i = pi[k], j = pj[k];
+      const V3 n = g.normal[c];
+      const double ov = g.overlap[c];
+      // The shear force as the law gave it, less any normal part.
+      const V3 s0 = load(out.shear_force);
+      const V3 s = s0 - dot(s0, n) * n;
+      fn[k] = out.normal_force;
+      overlap[k] = ov;
+      store(fs + 3 * k, s);
+      store(normal + 3 * k, n);
+
+      // Force on i: -fn n + fs; on j the opposite. Torques about each centre, with the lever arms of the
+      // relative velocity (the radius less half the overlap: energy-consistent).
+      const V3 fi = -out.normal_force * n + s;
+      add_to(F + 3 * size_t(i), fi);
+      add_to(T + 3 * size_t(i), cross((radius[i] - 0.5 * ov) * n, s));
+      if (j >= 0) {
+        subtract_from(F + 3 * size_t(j), fi);
+        add_to(T + 3 * size_t(j), cross((radius[j] - 0.5 * ov) * n, s));
+      } else {
+        const size_t wi = size_t(-j - 1);
+        subtract_from(sums.wall_force + 3 * wi, fi);
+        sums.wall_stiffness[wi] += models[model[k]].kn0;
+      }
+    }
+  }
+};
+
 }  // namespace
 
 void World::compute_forces() {
   auto& P = particles;
   if (needs_rebuild()) rebuild_pairs();
-  P.clear_forces();
-  for (auto& w : walls) w.force.setZero(), w.stiffness = 0;
   for (auto& c : clumps) c.force.setZero(), c.torque.setZero();
 
+  const size_t nparticles = P.size(), np = pairs.size(), nw = walls.size();
   const Vec3 L = box.length();
-  const size_t np = pairs.size();
-  const int H = pairs.history_stride;
+  const bool gravity = settings.gravity.squaredNorm() > 0;
   int unassigned = 0;  // first unassigned pair index + 1
 
-#pragma omp parallel for schedule(static)
-  for (size_t k = 0; k < np; ++k) {
-    const int32_t i = pairs.i[k], j = pairs.j[k];
-    const bool wall = j < 0;
-    const Vec3& xi = P.pos[i];
-    Vec3 n;
-    double dist, rj, overlap;
-    if (!wall) {
-      Vec3 d = P.pos[j] - xi;
-      if (box.enabled) d += Vec3(pairs.image[0][k] * L[0], pairs.image[1][k] * L[1], pairs.image[2][k] * L[2]);
-      dist = d.norm();
-      rj = P.radius[j];
-      overlap = P.radius[i] + rj - dist;
-      n = dist > 0 ? Vec3(d / dist) : Vec3::UnitZ();
-    } else {
-      const Wall& w = walls[-j - 1];
-      dist = (xi - w.point).dot(w.normal);
-      rj = 0;
-      overlap = P.radius[i] - dist;
-      n = -w.normal;
-    }
-    uint8_t& flags = pairs.flags[k];
-    if (overlap <= 0 && !(flags & kBonded)) {
-      if (flags & kActive) {  // the contact has ended: forget its history
-        flags = 0;
-        std::fill_n(pairs.history.data() + k * H, H, 0.0);
-      }
-      pairs.fn[k] = 0, pairs.fs[k].setZero();
-      continue;
-    }
-    const double ai = P.radius[i] - 0.5 * overlap;  // lever arms to the contact point
-    const double aj = rj - 0.5 * overlap;
-    Vec3 vrel;
-    double mi = P.clump[i] >= 0 ? clumps[P.clump[i]].mass : P.mass[i];
-    double meff;
-    if (!wall) {
-      const double mj = P.clump[j] >= 0 ? clumps[P.clump[j]].mass : P.mass[j];
-      meff = mi * mj / (mi + mj);
-      vrel = (P.vel[j] + P.omega[j].cross(-aj * n)) - (P.vel[i] + P.omega[i].cross(ai * n));
-    } else {
-      meff = mi;
-      vrel = walls[-j - 1].velocity - (P.vel[i] + P.omega[i].cross(ai * n));
-    }
-    const double vn = vrel.dot(n);
-    const Vec3 vt = vrel - vn * n;
+  const PairKernel kernel{xyz(P.pos), xyz(P.vel), xyz(P.omega), P.radius.data(), P.mass.data(), P.clump.data(),
+                          P.phase.data(), clumps.data(),
+                          pairs.i.data(), pairs.j.data(),
+                          {pairs.image[0].data(), pairs.image[1].data(), pairs.image[2].data()},
+                          pairs.flags.data(), pairs.model.data(), pairs.param_set.data(), pairs.history.data(),
+                          pairs.fn.data(), xyz(pairs.fs), xyz(pairs.normal), pairs.overlap.data(),
+                          pairs.history_stride,
+                          walls.data(), models.data(), particle_assign, wall_assign,
+                          box.enabled, V3{L[0], L[1], L[2]}, settings.dt, &unassigned};
 
-    creepdem_contact_input in;
-    in.dt = settings.dt;
-    in.overlap = overlap;
-    in.overlap_rate = -vn;
-    in.normal[0] = n[0], in.normal[1] = n[1], in.normal[2] = n[2];
-    in.shear_velocity[0] = vt[0], in.shear_velocity[1] = vt[1], in.shear_velocity[2] = vt[2];
-    in.radius_i = P.radius[i];
-    in.radius_j = rj;
-    in.mass_eff = meff;
-    in.bonded = (flags & kBonded) ? 1 : 0;
-    in.phase_pair = wall ? 100 + P.phase[i] : P.phase[i] * kPhaseCount + P.phase[j];
-
-    double* h = pairs.history.data() + k * H;
-    if (!(flags & kActive)) {
-      const ContactAssignment& a = wall ? wall_assign[P.phase[i]] : particle_assign[P.phase[i]][P.phase[j]];
-      if (a.model < 0) {
-#pragma omp atomic write
-        unassigned = int(k) + 1;
-        continue;
-      }
-      pairs.model[k] = uint16_t(a.model);
-      pairs.param_set[k] = a.param_set;
-      std::fill_n(h, H, 0.0);
-      const ContactModel& m = models[a.model];
-      m.info->contact->init_history(m.params(a.param_set), &in, h);
-      flags |= kActive;
+  const size_t nblocks = (np + kBlock - 1) / kBlock;
+  std::vector<ThreadSums*> team(size_t(omp_get_max_threads()), nullptr);
+  int team_size = 1;
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    if (t == 0) team_size = nt;
+    // Each thread clears only the arrays it adds into, so no barrier is needed before the pair loop.
+    ThreadSums& mine = tl_sums;
+    Vec3* force = P.force.data();
+    Vec3* torque = P.torque.data();
+    if (t > 0) {
+      mine.force.resize(nparticles), mine.torque.resize(nparticles);
+      force = mine.force.data(), torque = mine.torque.data();
     }
-    const ContactModel& m = models[pairs.model[k]];
-    for (int off : m.tangent_slots) rotate_into_plane(h + off, n);
-    creepdem_contact_output out{};
-    m.info->contact->compute(m.params(pairs.param_set[k]), &in, h, &out);
-    if (out.status == 1) {  // the bond broke: the pair continues as an ordinary, unbonded candidate
-      flags = 0;
-      std::fill_n(h, H, 0.0);
-      pairs.fn[k] = 0, pairs.fs[k].setZero();
-      continue;
+    std::fill_n(force, nparticles, Vec3::Zero());
+    std::fill_n(torque, nparticles, Vec3::Zero());
+    mine.wall_force.assign(nw, Vec3::Zero());
+    mine.wall_stiffness.assign(nw, 0.0);
+    team[t] = &mine;
+    const SumsView sums{force->data(), torque->data(), xyz(mine.wall_force), mine.wall_stiffness.data()};
+    BlockGeometry g;
+#pragma omp for schedule(static)
+    for (size_t b = 0; b < nblocks; ++b) {
+      kernel.geometry(b * kBlock, std::min(np, (b + 1) * kBlock), g);
+      kernel.separations(g);
+      kernel.inputs(g);
+      kernel.histories(g);
+      kernel.laws(g);
+      kernel.apply(g, sums);
     }
-    Vec3 fs(out.shear_force[0], out.shear_force[1], out.shear_force[2]);
-    fs -= fs.dot(n) * n;
-    pairs.fn[k] = out.normal_force;
-    pairs.overlap[k] = overlap;
-    pairs.fs[k] = fs;
-    pairs.normal[k] = n;
+    // (the loop's implicit barrier: every thread's sums are complete)
+#pragma omp for schedule(static)
+    for (size_t p = 0; p < nparticles; ++p) {
+      for (int u = 1; u < nt; ++u) P.force[p] += team[u]->force[p], P.torque[p] += team[u]->torque[p];
+      if (gravity) P.force[p] += P.mass[p] * settings.gravity;
+    }
   }
   if (unassigned) {
     const size_t k = size_t(unassigned - 1);
@@ -134,31 +350,11 @@ void World::compute_forces() {
                       : fmt::format("no contact model assigned for {}-{} contacts (particles {} and {})",
                                     phase_name(P.phase[i]), phase_name(P.phase[j]), i, j));
   }
-
-  // Pass 2: apply. Force on i: -fn n + fs; on j the opposite. Torques about each centre.
-  for (size_t k = 0; k < np; ++k) {
-    if (!(pairs.flags[k] & kActive)) continue;
-    const int32_t i = pairs.i[k], j = pairs.j[k];
-    const Vec3& n = pairs.normal[k];
-    const Vec3 fi = -pairs.fn[k] * n + pairs.fs[k];
-    // Lever arms: the radius less half the overlap, as in the relative velocity (energy-consistent).
-    const double half = 0.5 * pairs.overlap[k];
-    const double ai = P.radius[i] - half;
-    if (j >= 0) {
-      P.force[i] += fi;
-      P.force[j] -= fi;
-      P.torque[i] += (ai * n).cross(pairs.fs[k]);
-      P.torque[j] += ((P.radius[j] - half) * n).cross(pairs.fs[k]);
-    } else {
-      Wall& w = walls[-j - 1];
-      P.force[i] += fi;
-      P.torque[i] += (ai * n).cross(pairs.fs[k]);
-      w.force -= fi;
-      w.stiffness += models[pairs.model[k]].kn0;
-    }
+  for (size_t w = 0; w < nw; ++w) {
+    walls[w].force.setZero(), walls[w].stiffness = 0;
+    for (int u = 0; u < team_size; ++u)
+      walls[w].force += team[u]->wall_force[w], walls[w].stiffness += team[u]->wall_stiffness[w];
   }
-  if (settings.gravity.squaredNorm() > 0)
-    for (size_t p = 0; p < P.size(); ++p) P.force[p] += P.mass[p] * settings.gravity;
   accumulate_clump_forces();
 }
 

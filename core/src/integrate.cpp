@@ -80,7 +80,12 @@ void World::step() {
 }
 
 void World::run(uint64_t steps) {
-  if (step_count == 0 && !pairs_valid_) compute_forces();
+  if (step_count == 0 && !pairs_valid_) {  // first forces, over a step of zero length (no history advanced)
+    const double dt = settings.dt;
+    settings.dt = 0;
+    compute_forces();
+    settings.dt = dt;
+  }
   for (uint64_t s = 0; s < steps; ++s) step();
 }
 

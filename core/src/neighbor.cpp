@@ -21,8 +21,12 @@ struct Candidate {
 bool World::needs_rebuild() const {
   const auto& P = particles;
   if (!pairs_valid_ || build_pos_.size() != P.size() || build_wall_pos_.size() != walls.size()) return true;
+  // The largest squared displacement since the last rebuild (a max is exact in any order, so the parallel
+  // reduction is deterministic); one square root at the end.
   double max2 = 0;
-  for (size_t p = 0; p < P.size(); ++p) max2 = std::max(max2, (P.pos[p] - build_pos_[p]).squaredNorm());
+  const size_t n = P.size();
+#pragma omp parallel for schedule(static) reduction(max : max2)
+  for (size_t p = 0; p < n; ++p) max2 = std::max(max2, (P.pos[p] - build_pos_[p]).squaredNorm());
   double wall_move = 0;
   for (size_t w = 0; w < walls.size(); ++w)
     wall_move = std::max(wall_move, std::abs((walls[w].point - build_wall_pos_[w]).dot(walls[w].normal)));

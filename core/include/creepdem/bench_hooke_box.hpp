@@ -55,6 +55,7 @@ struct HookeBoxResult {
   size_t pairs = 0;            // candidate pairs in the list at the end (within the skin)
   uint64_t neighbor_builds = 0;  // rebuilds during the timed loop
   double wall_s = 0;           // the step loop only: no set-up, no diagnostics
+  double cpu_s = 0;            // CPU time of all threads over the same loop (diagnostics subtracted as wall)
   double particle_steps_per_s = 0;
   double contact_updates_per_s = 0;  // contacts_mean * steps / wall_s
   double bytes_per_particle = 0;     // engine state per particle (all per-particle arrays)

@@ -1,0 +1,1 @@
+creepdem_add_plugin(contact_assignment SOURCES contact_assignment.cpp)

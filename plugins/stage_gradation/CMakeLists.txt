@@ -1,0 +1,1 @@
+creepdem_add_plugin(gradation SOURCES gradation.cpp)

@@ -1,0 +1,1 @@
+creepdem_add_plugin(loading SOURCES loading.cpp)

@@ -1,0 +1,293 @@
+// Stage `loading`: the uniaxial compression creep test (section 3.3 of Ye et al. 2020).
+//
+// Boundary: the side walls (xmin, xmax, ymin, ymax) are disabled (unconfined); the bottom platen is fixed; the
+// top platen carries the target compressive stress over the nominal area A = lx ly (blackboard "box"; else the
+// particles' x-y extent). Gravity is switched off (the specimen's weight is 0.1% of the load, and a mass-scaled
+// weight would be absurd).
+// Schedule (time from the start of loading): a linear ramp 0 -> stress over ramp_time, the hold at stress for
+// `duration`; with recovery > 0, an unloading ramp (ramp_time) down to a seating stress (seating_fraction x
+// stress, so the platen stays on the specimen) held for `recovery`.
+//
+// Time integration (`integrator`, steppers.hpp):
+//   quasi_static (default): static equilibrium at the end of every step (the engine's quasi_static_step, the top
+//     platen load-controlled). No inertia and no mass scaling; the step (dt, default 5 s) is limited by
+//     accuracy only. Ramps take ramp_steps steps (default 20).
+//   dynamic: explicit steps with mass scaling, each phase's masses making its step `safety` x the critical step.
+//     Ramps use dt_ramp = ramp_time / ramp_steps (default: ~5 lowest periods of the specimen, so the load goes
+//     on quasi-statically), holds dt (default 0.5 s), the first settle_time (default ramp_time) of a hold still
+//     at dt_ramp. Local damping (default 0.7) on the particles and the platen. The top platen is a dead load
+//     (platen_control = dead_load: a small damped mass under the target force) or the engine's proportional
+//     servo with integral action (servo); see platen_dead_load.hpp for why the dead load is the default.
+//     Inertia guard: kinetic / stored energy sampled through the hold; its square root is about the relative
+//     lag of the response behind the quasi-static one; above energy_ratio_warn the stage warns
+//     (inertia_warning = 1). The lowest period grows with the specimen's height: ~40 steps per particle
+//     diameter of height at safety 0.5 (a 14-diameter FCC block: ~600 steps), so a full 80 mm specimen of 1 mm
+//     spheres needs ~2e3 steps per period and dt well below 0.1 s to be quasi-static over a 648 s retardation.
+//
+// Output: axial strain = (h0 - h(t)) / h0 with h the platen gap (compressive > 0), the stress measured on the top
+// platen, every output_interval (ramps: ramp_time / 20) into curves.csv (curve name param) and the HDF5 series
+// (ctx record), and on the blackboard for postprocess ("creep_curve"):
+//   "creep_time_s", "creep_strain", "creep_stress_pa": the samples;
+//   "creep_schedule" = [stress_pa, ramp_time_s, hold_s, unload_ramp_s, recovery_s, h0_m, area_m2,
+//                       temperature_c, seating_stress_pa].
+// Results: the platen stress deviation over the hold (max and rms |sigma - target| / target over every step),
+// top/bottom platen force imbalance, time steps, mass scale factors and energy ratios (dynamic) or solver
+// statistics (quasi-static), the final strain.
+#include <creepdem/stage_helper.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "steppers.hpp"
+
+namespace {
+
+using creepdem::StageContext;
+using creepdem::StageError;
+using creepdem::loading::platen_gap;
+using creepdem::loading::platen_stress;
+
+double nominal_area(const StageContext& ctx) {
+  if (ctx.number("area") > 0) return ctx.number("area");
+  if (ctx.has_array("box")) {
+    const auto b = ctx.array("box");
+    if (b.size() >= 2 && b[0] > 0 && b[1] > 0) return b[0] * b[1];
+  }
+  const size_t n = ctx.api->particle_count(ctx.h);
+  const double* x = ctx.api->positions(ctx.h);
+  const double* r = ctx.api->radii(ctx.h);
+  if (n == 0) throw StageError("loading: no particles");
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+  for (size_t p = 0; p < n; ++p)
+    for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], x[3 * p + d] - r[p]), hi[d] = std::max(hi[d], x[3 * p + d] + r[p]);
+  return (hi[0] - lo[0]) * (hi[1] - lo[1]);
+}
+
+double mean_diameter(const StageContext& ctx) {
+  const size_t n = ctx.api->particle_count(ctx.h);
+  const double* r = ctx.api->radii(ctx.h);
+  double sum = 0;
+  for (size_t p = 0; p < n; ++p) sum += 2 * r[p];
+  return n ? sum / double(n) : 0.0;
+}
+
+// The host table is newer than this function pointer when its struct_size covers it.
+bool host_has_quasi_static(const creepdem_host_api* api) {
+  return api->struct_size >= offsetof(creepdem_host_api, quasi_static_step) + sizeof(api->quasi_static_step) &&
+         api->quasi_static_step != nullptr;
+}
+
+struct Loading {
+  static constexpr const char* name = "loading";
+  static constexpr const char* version = "1.1.0";
+  static constexpr const char* summary = "uniaxial compression creep test under a constant platen stress";
+  static constexpr const char* reads = "contacts,walls";
+  static constexpr const char* writes = "creep_curve";
+  static constexpr creepdem_param_spec params[] = {
+      creepdem::number_param("stress", "Pa", 0.6e6, 1.0, 1e10, "target axial stress (compressive)"),
+      creepdem::number_param("ramp_time", "s", 10.0, 1e-9, 1e7, "time to reach the stress (linear ramp)"),
+      creepdem::number_param("duration", "s", 10800.0, 0.0, 1e9, "hold time at the stress (3 h)"),
+      creepdem::number_param("recovery", "s", 0.0, 0.0, 1e9, "recovery time after unloading (0: no unloading)"),
+      creepdem::number_param("seating_fraction", "1", 0.01, 1e-6, 0.5, "seating stress during recovery / stress"),
+      creepdem::text_param("integrator", "quasi_static", "quasi_static or dynamic (explicit, mass-scaled)"),
+      creepdem::number_param("dt", "s", 0.0, 0.0, 1e5, "step of the hold and recovery (0: 5 s quasi-static, 0.5 s dynamic)"),
+      creepdem::number_param("ramp_steps", "1", 0, 0, 1e9,
+                             "steps per ramp (0: 20 quasi-static; dynamic: ~5 lowest periods of the specimen)"),
+      creepdem::number_param("settle_time", "s", 0.0, 0.0, 1e9, "dynamic: start of a hold at the ramp's step (0: ramp_time)"),
+      creepdem::number_param("safety", "1", 0.8, 1e-3, 1.0, "dynamic: time step / critical time step"),
+      creepdem::number_param("local_damping", "1", 0.7, 0.0, 0.99, "dynamic: PFC local damping coefficient"),
+      creepdem::text_param("platen_control", "dead_load", "dynamic: dead_load or servo"),
+      creepdem::number_param("platen_safety", "1", 0.5, 1e-3, 1.5, "dynamic, dead load: omega_platen x dt"),
+      creepdem::number_param("servo_relaxation", "1", 0.5, 1e-6, 1.0, "dynamic, servo: error fraction per step"),
+      creepdem::number_param("servo_integral", "1", 1.0, 0.0, 10.0, "dynamic, servo: integral gain / critical"),
+      creepdem::number_param("servo_max_strain_step", "1", 1e-4, 1e-12, 1.0, "dynamic: cap on platen travel per step / h0"),
+      creepdem::number_param("energy_ratio_warn", "1", 1e-3, 0.0, 1e9, "dynamic: warn above this kinetic/stored energy"),
+      creepdem::number_param("area", "m^2", 0.0, 0.0, 1e6, "loaded area (0: lx ly from the blackboard 'box')"),
+      creepdem::number_param("output_interval", "s", 30.0, 1e-9, 1e9, "sampling interval of the hold/recovery"),
+      creepdem::text_param("curve", "simulated", "curve name in curves.csv"),
+  };
+
+  static void run(StageContext& ctx) {
+    const auto* api = ctx.api;
+    void* h = ctx.h;
+    const double stress = ctx.number("stress"), ramp_time = ctx.number("ramp_time"), hold = ctx.number("duration");
+    const double recovery = ctx.number("recovery"), seating = ctx.number("seating_fraction") * stress;
+    const double out_dt = ctx.number("output_interval"), temperature = api->temperature_c(h);
+    const std::string curve = ctx.text("curve"), integrator = ctx.text("integrator");
+    const bool quasi_static = integrator == "quasi_static";
+    if (!quasi_static && integrator != "dynamic")
+      throw StageError("loading: integrator must be 'quasi_static' or 'dynamic', got '" + integrator + "'");
+    if (quasi_static && !host_has_quasi_static(api))
+      throw StageError("loading: this engine has no quasi-static solver; use integrator: dynamic");
+
+    creepdem::loading::Platens pl{api->find_wall(h, "top"), api->find_wall(h, "bottom"), nominal_area(ctx), 0};
+    if (pl.top < 0 || pl.bottom < 0) throw StageError("loading: needs walls named 'top' and 'bottom' (clumps stage)");
+    for (const char* side : {"xmin", "xmax", "ymin", "ymax"})
+      if (int s = api->find_wall(h, side); s >= 0) ctx.check(api->set_wall_enabled(h, s, 0), "disable side wall");
+    const double zero[3] = {0, 0, 0};
+    for (int wall : {pl.bottom, pl.top}) {
+      ctx.check(api->set_wall_servo(h, wall, 0, 1, 1, 1), "servo off");
+      ctx.check(api->set_wall_velocity(h, wall, zero), "platen at rest");
+    }
+    ctx.check(api->set_gravity(h, zero), "gravity off");
+    creepdem_wall_state top{}, bottom{};
+    ctx.check(api->get_wall(h, pl.top, &top), "get_wall");
+    ctx.check(api->get_wall(h, pl.bottom, &bottom), "get_wall");
+    pl.h0 = platen_gap(top, bottom);
+    if (!(pl.h0 > 0)) throw StageError("loading: the top platen is not above the bottom one");
+
+    // Steps and the stepper.
+    const double dt_hold = ctx.number("dt") > 0 ? ctx.number("dt") : (quasi_static ? 5.0 : 0.5);
+    double period_steps = 0;
+    std::unique_ptr<creepdem::loading::Stepper> stepper;
+    uint64_t ramp_steps = uint64_t(std::llround(ctx.number("ramp_steps")));
+    if (quasi_static) {
+      if (ramp_steps == 0) ramp_steps = 20;
+      stepper = std::make_unique<creepdem::loading::QuasiStatic>(ctx, pl);
+    } else {
+      creepdem::loading::Dynamic::Options o;
+      o.safety = ctx.number("safety");
+      o.alpha = ctx.number("local_damping");
+      o.platen_safety = ctx.number("platen_safety");
+      o.relaxation = ctx.number("servo_relaxation");
+      o.integral = ctx.number("servo_integral");
+      o.max_travel = ctx.number("servo_max_strain_step");
+      o.stress = stress;
+      o.dead_load = ctx.text("platen_control") == "dead_load";
+      if (!o.dead_load && ctx.text("platen_control") != "servo")
+        throw StageError("loading: platen_control must be 'dead_load' or 'servo', got '" + ctx.text("platen_control") + "'");
+      ctx.check(api->set_local_damping(h, o.alpha), "local damping");
+      // Critical step as found; Weibull-heterogeneous contacts may be stiffer than their model's set 0, which
+      // is all the engine's estimate looks at.
+      o.dt_crit = api->critical_timestep(h);
+      if (!(o.dt_crit > 0) || !std::isfinite(o.dt_crit))
+        throw StageError(std::string("loading: no critical time step (no contacts?) ") + api->last_error(h));
+      if (ctx.has_array("heterogeneity")) {
+        const auto het = ctx.array("heterogeneity");
+        if (het.size() >= 4 && het[3] > 1) o.dt_crit /= std::sqrt(het[3]);
+      }
+      const size_t n = api->particle_count(h);
+      const double* m = api->masses(h);
+      double msum = 0;
+      for (size_t p = 0; p < n; ++p) msum += m[p];
+      o.k_particle = n ? msum / double(n) / (o.dt_crit * o.dt_crit) : 0.0;  // the platen's fallback stiffness
+      period_steps = 40.0 * (pl.h0 / mean_diameter(ctx)) * (0.5 / o.safety);
+      if (ramp_steps == 0) ramp_steps = uint64_t(std::ceil(std::max(100.0, 5 * period_steps)));
+      stepper = std::make_unique<creepdem::loading::Dynamic>(ctx, pl, o);
+    }
+    const double dt_ramp = ramp_time / double(ramp_steps);
+
+    // Sampling.
+    const double t_start = api->time(h);
+    const double total = ramp_time + hold + (recovery > 0 ? ramp_time + recovery : 0.0);
+    std::vector<double> ts, eps, sig;
+    double max_dev = 0, sum_dev2 = 0, imbalance_max = 0, ratio_max = 0, ratio_sum = 0, ratio_last = 0;
+    size_t n_dev = 0, n_ratio = 0;
+    const char* names[] = {"time_s", "strain", "stress_pa", "target_pa", "bottom_stress_pa", "kinetic_energy_j",
+                           "stored_energy_j", "mass_scale"};
+    const char* units[] = {"s", "1", "Pa", "Pa", "Pa", "J", "J", "1"};
+    auto sample = [&](double target, bool in_hold) {
+      const double t = api->time(h) - t_start;
+      creepdem_wall_state tw{}, bw{};
+      const double s = platen_stress(ctx, pl.top, pl.area, &tw), sb = platen_stress(ctx, pl.bottom, pl.area, &bw);
+      const double strain = (pl.h0 - platen_gap(tw, bw)) / pl.h0;
+      const double ke = api->kinetic_energy(h), se = api->stored_energy(h);
+      if (in_hold && se > 0 && !quasi_static) {
+        ratio_last = ke / se;
+        ratio_max = std::max(ratio_max, ratio_last), ratio_sum += ratio_last, ++n_ratio;
+      }
+      ts.push_back(t), eps.push_back(strain), sig.push_back(s);
+      ctx.check(api->add_curve_row(h, curve.c_str(), t, s * 1e-6, temperature, strain), "add_curve_row");
+      const double row[] = {t, strain, s, target, sb, ke, se, api->mass_scale(h)};
+      ctx.check(api->record(h, 8, names, units, row), "record");
+      char msg[160];
+      std::snprintf(msg, sizeof msg, "loading: t = %.0f s, strain = %.3e, stress = %.4f MPa", t, strain, s * 1e-6);
+      ctx.progress(total > 0 ? std::min(1.0, t / total) : 1.0, msg);
+    };
+
+    // Runs `duration` seconds at step `dt`, the target following target_of(time since the phase began).
+    auto phase = [&](double duration, double dt, bool fine, double interval, bool in_hold, auto target_of) {
+      if (duration <= 0) return;
+      stepper->begin_phase(dt, fine);
+      const uint64_t n = uint64_t(std::ceil(duration / dt - 1e-9));
+      const uint64_t every = std::max<uint64_t>(1, uint64_t(std::llround(interval / dt)));
+      for (uint64_t k = 1; k <= n; ++k) {
+        const double target = target_of(double(k) * dt);
+        stepper->step(target_of(double(k - 1) * dt), target);
+        if (in_hold) {
+          const double s = platen_stress(ctx, pl.top, pl.area), sb = platen_stress(ctx, pl.bottom, pl.area);
+          const double dev = std::abs(s - target) / stress;
+          max_dev = std::max(max_dev, dev), sum_dev2 += dev * dev, ++n_dev;
+          imbalance_max = std::max(imbalance_max, std::abs(s - sb) / stress);
+        }
+        if (k % every == 0 || k == n) sample(target, in_hold);
+      }
+    };
+
+    sample(0.0, false);
+    phase(ramp_time, dt_ramp, true, ramp_time / 20, false, [&](double t) { return stress * std::min(1.0, t / ramp_time); });
+    // Dynamic: the first part of the hold at the ramp's step, so the ramp's elastic motion dies out (several
+    // lowest periods) before the masses grow by (dt / dt_ramp)^2.
+    const double settle =
+        stepper->needs_settling() ? std::min(hold, ctx.number("settle_time") > 0 ? ctx.number("settle_time") : ramp_time) : 0.0;
+    phase(settle, dt_ramp, true, ramp_time / 20, true, [&](double) { return stress; });
+    phase(hold - settle, dt_hold, false, out_dt, true, [&](double) { return stress; });
+    if (recovery > 0) {
+      phase(ramp_time, dt_ramp, true, ramp_time / 20, false,
+            [&](double t) { return stress + (seating - stress) * std::min(1.0, t / ramp_time); });
+      const double settle_r = std::min(recovery, settle);
+      phase(settle_r, dt_ramp, true, ramp_time / 20, false, [&](double) { return seating; });
+      phase(recovery - settle_r, dt_hold, false, out_dt, false, [&](double) { return seating; });
+    }
+    stepper->finish();
+
+    ctx.set_array("creep_time_s", ts);
+    ctx.set_array("creep_strain", eps);
+    ctx.set_array("creep_stress_pa", sig);
+    ctx.set_array("creep_schedule", {stress, ramp_time, hold, recovery > 0 ? ramp_time : 0.0, recovery, pl.h0, pl.area,
+                                     temperature, recovery > 0 ? seating : 0.0});
+    ctx.set_result_text("loading_integrator", integrator);
+    ctx.set_result("loading_stress_pa", stress);
+    ctx.set_result("loading_area_m2", pl.area);
+    ctx.set_result("specimen_height_initial_m", pl.h0);
+    ctx.set_result("timestep_ramp_s", dt_ramp);
+    ctx.set_result("timestep_hold_s", dt_hold);
+    ctx.set_result("ramp_steps", double(ramp_steps));
+    ctx.set_result("servo_max_rel_deviation_hold", max_dev);
+    ctx.set_result("servo_rms_rel_deviation_hold", n_dev ? std::sqrt(sum_dev2 / double(n_dev)) : 0.0);
+    ctx.set_result("platen_force_imbalance_max", imbalance_max);
+    ctx.set_result("strain_end_of_hold", [&] {
+      for (size_t k = ts.size(); k-- > 0;)
+        if (ts[k] <= ramp_time + hold + 1e-9) return eps[k];
+      return 0.0;
+    }());
+    stepper->report(ctx);
+    if (!quasi_static) {
+      ctx.set_result("lowest_period_estimate_hold_s", period_steps * dt_hold);
+      ctx.set_result("kinetic_to_stored_energy_max", ratio_max);
+      ctx.set_result("kinetic_to_stored_energy_mean", n_ratio ? ratio_sum / double(n_ratio) : 0.0);
+      ctx.set_result("kinetic_to_stored_energy_end", ratio_last);
+      const bool warn = n_ratio > 0 && ratio_max > ctx.number("energy_ratio_warn");
+      ctx.set_result("inertia_warning", warn ? 1.0 : 0.0);
+      if (n_ratio == 0 && hold > 0) ctx.log("loading: warning: no stored energy reported; inertia not checked");
+      if (warn) {
+        char msg[256];
+        std::snprintf(msg, sizeof msg,
+                      "loading: warning: kinetic/stored energy reached %.3g in the hold (> %.3g): the mass-scaled "
+                      "specimen lags the quasi-static response by ~%.1f%%; use a smaller dt or integrator: "
+                      "quasi_static",
+                      ratio_max, ctx.number("energy_ratio_warn"), 100 * std::sqrt(ratio_max));
+        ctx.log(msg);
+      }
+    }
+  }
+};
+
+}  // namespace
+
+CREEPDEM_STAGE_PLUGIN(Loading)

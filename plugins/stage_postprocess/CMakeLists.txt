@@ -1,0 +1,1 @@
+creepdem_add_plugin(postprocess SOURCES postprocess.cpp)
