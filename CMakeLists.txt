@@ -50,6 +50,7 @@ add_subdirectory(reports)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(FILES core/include/creepdem/plugin_abi.h core/include/creepdem/plugin_helper.hpp
+              core/include/creepdem/stage_abi.h core/include/creepdem/stage_helper.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/creepdem)
 install(TARGETS creepdem_plugin_sdk EXPORT creepdemTargets)
 install(EXPORT creepdemTargets NAMESPACE creepdem:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/creepdem)

@@ -1,5 +1,6 @@
 // `creepdem run PIPELINE.yaml [--out DIR] [--set key.path=value ...] [--threads N] [--seed N] [--fidelity F]`
 // and `creepdem validate PIPELINE.yaml [--set ...]`.
+#include <creepdem/errors.hpp>
 #include <creepdem/pipeline.hpp>
 #include <creepdem/ranks.hpp>
 #include <creepdem/report.hpp>
@@ -40,6 +41,7 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
   sub->add_flag("--no-snapshots", a->no_snapshots, "skip the VTK/HDF5 particle snapshots");
   sub->add_flag("--no-report", a->no_report, "skip the report (make it later with `creepdem report DIR`)");
   return [a, &common]() {
+    if (!a->no_report) check_report_sections(a->pipeline);  // a typo in report: fails now, not after the run
     PluginRegistry reg(common.plugin_dirs());
     RunOptions opt;
     opt.out_dir = a->out;
@@ -50,8 +52,14 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
     if (ranks::rank() != 0) return 0;
     fmt::print("run finished in {:.1f} s: {}\n", r.wall_s, r.out_dir.string());
     if (!a->no_report) {
-      write_report(r.out_dir);
-      fmt::print("report: {}\n", (r.out_dir / "report" / "index.html").string());
+      try {
+        write_report(r.out_dir);
+        fmt::print("report: {}\n", (r.out_dir / "report" / "index.html").string());
+      } catch (const Error& e) {
+        fmt::print(stderr, "creepdem: error: the run finished but its report failed: {}\n"
+                           "  (fix it, then: creepdem report {})\n", e.what(), r.out_dir.string());
+        return 2;
+      }
     }
     return 0;
   };
@@ -75,9 +83,11 @@ std::function<int()> add_validate_command(CLI::App& app, const Common& common) {
     }
     if (!p.studies.empty()) {
       for (const auto& s : p.studies) (void)load_pipeline(p.file.parent_path() / s, reg, a->overrides());
+      check_report_sections(a->pipeline);
       fmt::print("{}: ok ({} studies)\n", a->pipeline, p.studies.size());
       return 0;
     }
+    check_report_sections(a->pipeline);
     fmt::print("{}: ok ({} stages{})\n", a->pipeline, p.stages.size(),
                p.sweep.empty() ? "" : fmt::format(", {} sweep members", members - 1));
     return 0;

@@ -11,6 +11,9 @@
 int main(int argc, char** argv) {
   CLI::App app{"creepdem: discrete element creep tests of asphalt mixtures"};
   app.require_subcommand(1);
+  // Global options (--plugin-path) may also follow the subcommand: `creepdem plugins --plugin-path DIR`.
+  // Set before the subcommands are added, which inherit it.
+  app.fallthrough();
   app.set_version_flag("--version", std::string("creepdem ") + creepdem::cli::version());
   creepdem::cli::Common common;
   app.add_option("--plugin-path", common.plugin_path, "extra folder(s) to search for plugins")

@@ -37,8 +37,12 @@ static std::string check_schema(const creepdem_plugin_info* info) {
   if (info->kind == CREEPDEM_KIND_CONTACT) {
     const auto* c = info->contact;
     if (!c) return "contact plugin without a contact table";
-    if (!c->compute || !c->stiffness || !c->init_history || !c->check_params)
-      return "contact table is missing a required function (compute, stiffness, init_history, check_params)";
+    std::string missing;
+    if (!c->compute) missing += " compute";
+    if (!c->stiffness) missing += " stiffness";
+    if (!c->init_history) missing += " init_history";
+    if (!c->check_params) missing += " check_params";
+    if (!missing.empty()) return "contact table lacks required function(s):" + missing;
   } else if (info->kind == CREEPDEM_KIND_STAGE) {
     if (!info->stage || !info->stage->run) return "stage plugin without a run function";
   } else {
@@ -62,17 +66,23 @@ LoadedPlugin load_plugin_file(const fs::path& file) {
   auto entry = reinterpret_cast<creepdem_plugin_entry_fn>(sym);
   const creepdem_plugin_info* info = entry();
   if (!info) throw Error(fmt::format("plugin {}: '{}' returned no plugin info", file.string(), CREEPDEM_PLUGIN_ENTRY_SYMBOL));
+  // Every ABI refusal names the file, the entry point and both versions: that is what the user needs to
+  // find the library and to know which side to rebuild.
   if (info->abi_major != CREEPDEM_ABI_MAJOR)
-    throw Error(fmt::format("plugin {}: ABI major version {} (symbol '{}'), but this creepdem has ABI {}.{}; "
-                            "rebuild the plugin against this creepdem",
-                            file.string(), info->abi_major, CREEPDEM_PLUGIN_ENTRY_SYMBOL, CREEPDEM_ABI_MAJOR,
-                            CREEPDEM_ABI_MINOR));
+    throw Error(fmt::format("plugin {}: '{}' reports ABI {}.{}, but this creepdem has ABI {}.{} and needs the "
+                            "same major version; rebuild the plugin against this creepdem",
+                            file.string(), CREEPDEM_PLUGIN_ENTRY_SYMBOL, info->abi_major, info->abi_minor,
+                            CREEPDEM_ABI_MAJOR, CREEPDEM_ABI_MINOR));
   if (info->abi_minor > CREEPDEM_ABI_MINOR)
-    throw Error(fmt::format("plugin {}: ABI {}.{} is newer than this creepdem's {}.{}", file.string(),
-                            info->abi_major, info->abi_minor, CREEPDEM_ABI_MAJOR, CREEPDEM_ABI_MINOR));
+    throw Error(fmt::format("plugin {}: '{}' reports ABI {}.{}, newer than this creepdem's ABI {}.{}; update "
+                            "creepdem or rebuild the plugin against this one",
+                            file.string(), CREEPDEM_PLUGIN_ENTRY_SYMBOL, info->abi_major, info->abi_minor,
+                            CREEPDEM_ABI_MAJOR, CREEPDEM_ABI_MINOR));
   if (info->struct_size < sizeof(creepdem_plugin_info))
-    throw Error(fmt::format("plugin {}: info struct is {} bytes, expected at least {}", file.string(),
-                            info->struct_size, sizeof(creepdem_plugin_info)));
+    throw Error(fmt::format("plugin {}: '{}' returned a {}-byte plugin info (ABI {}.{}), but this creepdem "
+                            "(ABI {}.{}) needs at least {} bytes; rebuild the plugin against this creepdem",
+                            file.string(), CREEPDEM_PLUGIN_ENTRY_SYMBOL, info->struct_size, info->abi_major,
+                            info->abi_minor, CREEPDEM_ABI_MAJOR, CREEPDEM_ABI_MINOR, sizeof(creepdem_plugin_info)));
   if (!info->name || !*info->name) throw Error(fmt::format("plugin {}: has no name", file.string()));
   if (auto bad = check_schema(info); !bad.empty())
     throw Error(fmt::format("plugin {} ('{}'): {}", file.string(), info->name, bad));
