@@ -14,6 +14,7 @@ struct Curve {
   std::string name;
   std::vector<double> time_s, stress_mpa, temperature_c, strain;
   std::map<std::string, std::vector<double>> extra;  // extra columns by header name
+  std::vector<size_t> line;  // file line of each row, set by read_curves (empty for curves built in memory)
   size_t size() const { return time_s.size(); }
 };
 
