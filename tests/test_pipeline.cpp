@@ -182,3 +182,14 @@ BOOST_AUTO_TEST_CASE(sweep_runs_every_member) {
 BOOST_AUTO_TEST_CASE(unwritable_output_folder_is_refused) {
   BOOST_CHECK_THROW(ensure_writable_dir("/proc/creepdem_cannot_exist"), Error);
 }
+
+// Regression: a pipeline without a report section once emitted "report:" with no value, which swallowed the
+// following sweep key and made the resolved file unreadable by `creepdem report`.
+BOOST_AUTO_TEST_CASE(resolved_yaml_without_report_keeps_sweep) {
+  const Pipeline p = load_pipeline(
+      write("sweep_noreport.yaml", kGood + "sweep:\n  stages.fixture_source.stress: [0.4 MPa, 0.8 MPa]\n"), registry());
+  const YAML::Node back = YAML::Load(resolved_yaml(p));
+  BOOST_TEST(!back["report"]);
+  BOOST_REQUIRE(back["sweep"].IsMap());
+  BOOST_TEST(back["sweep"]["stages.fixture_source.stress"].size() == 2u);
+}

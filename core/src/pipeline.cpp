@@ -344,7 +344,8 @@ std::string resolved_yaml(const Pipeline& p) {
   }
   e << YAML::EndSeq;
   // The report section travels with the results so `creepdem report RUN_DIR` needs nothing else.
-  if (p.report) e << YAML::Key << "report" << YAML::Value << p.report;
+  // A default-constructed YAML::Node is "defined" but null; emitting it would swallow the next key.
+  if (p.report && !p.report.IsNull()) e << YAML::Key << "report" << YAML::Value << p.report;
   if (!p.sweep.empty()) {
     e << YAML::Key << "sweep" << YAML::Value << YAML::BeginMap;
     for (const auto& a : p.sweep) {
