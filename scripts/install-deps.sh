@@ -11,6 +11,7 @@ packages=(
   nlohmann-json3-dev
   libopenmpi-dev openmpi-bin
   gnuplot-nox
+  clang-14 libclang-rt-14-dev libomp-14-dev  # libFuzzer harnesses (scripts/fuzz.sh, test fuzz_readers)
 )
 # Optional extras: set CREEPDEM_EXTRA_PACKAGES="lammps" etc. to add more (used by bench/).
 if [ -n "${CREEPDEM_EXTRA_PACKAGES:-}" ]; then

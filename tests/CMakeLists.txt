@@ -20,3 +20,16 @@ add_subdirectory(stage_fixtures)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_plugins/CMakeLists.txt)
   add_subdirectory(test_plugins)
 endif()
+
+# A bounded libFuzzer run of the two reader harnesses (tests/fuzz). scripts/fuzz.sh builds them with clang in
+# a tree of its own, replays tests/fuzz/regressions/ and fuzzes each harness for 20 s; any finding fails.
+option(CREEPDEM_FUZZ_TEST "run the libFuzzer harnesses for a bounded time as a CTest test" ON)
+if(CREEPDEM_FUZZ_TEST AND NOT CREEPDEM_FUZZ)
+  add_test(NAME fuzz_readers COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh 20)
+  set_tests_properties(fuzz_readers PROPERTIES ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz-clang;JOBS=2"
+                                               TIMEOUT 900)
+endif()
+# The fuzz build itself (clang, -DCREEPDEM_FUZZ=ON, made by scripts/fuzz.sh) adds the harness targets.
+if(CREEPDEM_FUZZ)
+  add_subdirectory(fuzz)
+endif()

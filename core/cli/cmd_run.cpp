@@ -7,6 +7,8 @@
 #include <creepdem/runner.hpp>
 #include <fmt/format.h>
 
+#include <functional>
+
 #include "commands.hpp"
 
 namespace creepdem::cli {
@@ -26,6 +28,17 @@ struct RunArgs {
     return o;
   }
 };
+// Every error of a run or validate names the pipeline file, also those about the command line (--set) or the
+// output folder, so a message in a batch log says which of many runs it belongs to.
+int naming_file(const std::string& pipeline, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.find(pipeline) != std::string::npos) throw;
+    throw Error(pipeline + ": " + what);
+  }
+}
 }  // namespace
 
 std::function<int()> add_run_command(CLI::App& app, const Common& common) {
@@ -40,7 +53,7 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
   sub->add_flag("--quiet", a->quiet, "no progress display");
   sub->add_flag("--no-snapshots", a->no_snapshots, "skip the VTK/HDF5 particle snapshots");
   sub->add_flag("--no-report", a->no_report, "skip the report (make it later with `creepdem report DIR`)");
-  return [a, &common]() {
+  return [a, &common]() { return naming_file(a->pipeline, [&] {
     if (!a->no_report) check_report_sections(a->pipeline);  // a typo in report: fails now, not after the run
     PluginRegistry reg(common.plugin_dirs());
     RunOptions opt;
@@ -62,7 +75,7 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
       }
     }
     return 0;
-  };
+  }); };
 }
 
 std::function<int()> add_validate_command(CLI::App& app, const Common& common) {
@@ -71,7 +84,7 @@ std::function<int()> add_validate_command(CLI::App& app, const Common& common) {
   sub->add_option("pipeline", a->pipeline, "pipeline YAML file")->required()->check(CLI::ExistingFile);
   sub->add_option("--set", a->sets, "override a value, as for run")->take_all();
   sub->add_option("--fidelity", a->fidelity, "quick | default | full")->check(CLI::IsMember({"quick", "default", "full"}));
-  return [a, &common]() {
+  return [a, &common]() { return naming_file(a->pipeline, [&] {
     PluginRegistry reg(common.plugin_dirs());
     const Pipeline p = load_pipeline(a->pipeline, reg, a->overrides());
     size_t members = 1;
@@ -91,7 +104,7 @@ std::function<int()> add_validate_command(CLI::App& app, const Common& common) {
     fmt::print("{}: ok ({} stages{})\n", a->pipeline, p.stages.size(),
                p.sweep.empty() ? "" : fmt::format(", {} sweep members", members - 1));
     return 0;
-  };
+  }); };
 }
 
 }  // namespace creepdem::cli

@@ -30,10 +30,45 @@ std::string list(const std::vector<std::string>& v) {
   return s;
 }
 
+const char* kind_of(const YAML::Node& n) {
+  return n.IsSequence() ? "list" : n.IsMap() ? "mapping" : n.IsNull() ? "null" : "text";
+}
+
+// The text of a node that must be a single value (a name, a key, a file); lists and mappings are refused
+// where they were written instead of escaping as yaml-cpp conversion errors.
+std::string text_at(const fs::path& file, const YAML::Node& n, const std::string& what) {
+  if (!n.IsScalar())
+    throw Error(fmt::format("{}: '{}' must be a single value, got a {}", at(file, n), what, kind_of(n)));
+  return n.Scalar();
+}
+
+// yaml-cpp keeps both entries of a repeated key and answers lookups with the first: a second 'stages' would
+// be silently ignored. Refused anywhere in the file.
+void check_no_duplicate_keys(const fs::path& file, const YAML::Node& n, int depth = 0) {
+  // An alias inside its own anchor makes the tree cyclic; no pipeline nests anywhere near this deep.
+  if (depth > 64)
+    throw Error(fmt::format("{}: nesting deeper than 64 levels (an alias inside its own anchor?)", at(file, n)));
+  if (n.IsSequence()) {
+    for (const auto& item : n) check_no_duplicate_keys(file, item, depth + 1);
+  } else if (n.IsMap()) {
+    std::set<std::string> keys;
+    for (const auto& kv : n) {
+      if (kv.first.IsScalar() && !keys.insert(kv.first.Scalar()).second)
+        throw Error(fmt::format("{}: key '{}' appears twice in the same mapping (yaml-cpp would silently use the "
+                                "first); remove one",
+                                at(file, kv.first), kv.first.Scalar()));
+      check_no_duplicate_keys(file, kv.second, depth + 1);
+    }
+  }
+}
+
 void check_keys(const fs::path& file, const YAML::Node& map, const std::vector<std::string>& allowed,
                 const std::string& what) {
   for (const auto& kv : map) {
-    const std::string key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar())
+      throw Error(fmt::format("{}: unknown key (a {}) in {}; expected one of: {}", at(file, kv.first),
+                              kind_of(kv.first), what, list(allowed)));
+    const std::string key = kv.first.Scalar();
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
       const std::string hint = nearest_name(key, allowed);
       throw Error(fmt::format("{}: unknown key '{}' in {}{}; expected one of: {}", at(file, kv.first), key, what,
@@ -95,6 +130,8 @@ void apply_override(const fs::path& file, YAML::Node& root, const std::string& p
   if (dot == std::string::npos || (head != "settings" && head != "stages"))
     throw Error(fmt::format("{}: override '{}': expected settings.<key> or stages.<stage>.<param>", origin, path));
   if (head == "settings") {
+    if (root["settings"] && !root["settings"].IsMap())
+      throw Error(fmt::format("{}: 'settings' must be a mapping", at(file, root["settings"])));
     root["settings"][path.substr(dot + 1)] = value;
     return;
   }
@@ -105,11 +142,17 @@ void apply_override(const fs::path& file, YAML::Node& root, const std::string& p
   const std::string stage = rest.substr(0, dot2), param = rest.substr(dot2 + 1);
   std::vector<std::string> names;
   YAML::Node stages = root["stages"];
+  if (stages && !stages.IsSequence()) throw Error(fmt::format("{}: 'stages' must be a list", at(file, stages)));
   for (size_t k = 0; stages && k < stages.size(); ++k) {
     YAML::Node s = stages[k];
-    const std::string nm = s["name"] ? s["name"].as<std::string>() : (s["plugin"] ? s["plugin"].as<std::string>() : "");
+    if (!s.IsMap())
+      throw Error(fmt::format("{}: stage #{} must be a mapping with 'plugin' and 'params'", at(file, s), k + 1));
+    const std::string nm = s["name"] ? text_at(file, s["name"], "name")
+                                     : (s["plugin"] ? text_at(file, s["plugin"], "plugin") : "");
     names.push_back(nm);
     if (nm == stage) {
+      if (s["params"] && !s["params"].IsMap())
+        throw Error(fmt::format("{}: 'params' of stage '{}' must be a mapping", at(file, s["params"]), nm));
       s["params"][param] = value;
       return;
     }
@@ -128,7 +171,8 @@ std::pair<std::string, std::string> parse_override(const std::string& arg) {
   return {arg.substr(0, eq), arg.substr(eq + 1)};
 }
 
-Pipeline load_pipeline(const fs::path& file, const PluginRegistry& registry, const Overrides& overrides) {
+namespace {
+Pipeline load_pipeline_checked(const fs::path& file, const PluginRegistry& registry, const Overrides& overrides) {
   YAML::Node root;
   {
     std::ifstream in(file);
@@ -140,17 +184,21 @@ Pipeline load_pipeline(const fs::path& file, const PluginRegistry& registry, con
     }
   }
   if (!root.IsMap()) throw Error(fmt::format("{}: expected a mapping with name, settings and stages", file.string()));
+  check_no_duplicate_keys(file, root);
   check_keys(file, root, kTopKeys, "the pipeline");
 
   Pipeline p;
   p.file = file;
-  p.name = root["name"] ? root["name"].as<std::string>() : file.stem().string();
-  p.description = root["description"] ? root["description"].as<std::string>() : "";
+  p.name = root["name"] ? text_at(file, root["name"], "name") : file.stem().string();
+  p.description = root["description"] ? text_at(file, root["description"], "description") : "";
   if (root["report"]) p.report = root["report"];
 
   // The fidelity level may itself come from an override; apply settings overrides first to learn it.
-  std::string fidelity = root["settings"] && root["settings"]["fidelity"] ? root["settings"]["fidelity"].as<std::string>()
-                                                                          : "default";
+  if (root["settings"] && !root["settings"].IsMap())
+    throw Error(fmt::format("{}: 'settings' must be a mapping", at(file, root["settings"])));
+  std::string fidelity = root["settings"] && root["settings"]["fidelity"]
+                             ? text_at(file, root["settings"]["fidelity"], "settings.fidelity")
+                             : "default";
   for (const auto& [k, v] : overrides)
     if (k == "settings.fidelity") fidelity = v;
   if (std::find(kFidelities.begin(), kFidelities.end(), fidelity) == kFidelities.end())
@@ -160,7 +208,8 @@ Pipeline load_pipeline(const fs::path& file, const PluginRegistry& registry, con
     check_keys(file, root["fidelity"], kFidelities, "fidelity");
     if (YAML::Node level = root["fidelity"][fidelity]) {
       for (const auto& kv : level)
-        apply_override(file, root, kv.first.as<std::string>(), scalar_text(kv.second), at(file, kv.first));
+        apply_override(file, root, text_at(file, kv.first, "fidelity." + fidelity + " key"), scalar_text(kv.second),
+                       at(file, kv.first));
       p.overrides.emplace_back("(fidelity)", fidelity);
     }
   }
@@ -179,12 +228,22 @@ Pipeline load_pipeline(const fs::path& file, const PluginRegistry& registry, con
       throw Error(fmt::format("{}: settings.seed must be a non-negative integer and settings.temperature_c a number",
                               at(file, s)));
     }
+    // Table 2 covers 25-60 C; a NaN or infinite temperature would flow into every temperature-dependent stage.
+    if (!std::isfinite(p.temperature_c) || p.temperature_c < -100 || p.temperature_c > 300)
+      throw Error(fmt::format("{}: settings.temperature_c = {} must be a finite temperature in C within [-100, 300]",
+                              at(file, s["temperature_c"]), p.temperature_c));
   }
   p.fidelity = fidelity;
 
   if (YAML::Node studies = root["studies"]) {
     if (!studies.IsSequence()) throw Error(fmt::format("{}: 'studies' must be a list of pipeline files", at(file, studies)));
-    for (const auto& st : studies) p.studies.push_back(st.as<std::string>());
+    for (const auto& st : studies) {
+      p.studies.push_back(text_at(file, st, "studies entry"));
+      // A missing study file is named where it is listed, not only when the runner gets to it.
+      if (!fs::exists(file.parent_path() / p.studies.back()))
+        throw Error(fmt::format("{}: study '{}' cannot be read (looked for {})", at(file, st), p.studies.back(),
+                                (file.parent_path() / p.studies.back()).string()));
+    }
   }
 
   YAML::Node stages = root["stages"];
@@ -198,8 +257,8 @@ Pipeline load_pipeline(const fs::path& file, const PluginRegistry& registry, con
     check_keys(file, s, {"plugin", "name", "params"}, fmt::format("stage #{}", k + 1));
     if (!s["plugin"]) throw Error(fmt::format("{}: stage #{} has no 'plugin'", here, k + 1));
     StageSpec spec;
-    spec.plugin = s["plugin"].as<std::string>();
-    spec.name = s["name"] ? s["name"].as<std::string>() : spec.plugin;
+    spec.plugin = text_at(file, s["plugin"], "plugin");
+    spec.name = s["name"] ? text_at(file, s["name"], "name") : spec.plugin;
     spec.line = s.Mark().line + 1;
     if (!seen.insert(spec.name).second)
       throw Error(fmt::format("{}: two stages are named '{}'; give one a different 'name'", here, spec.name));
@@ -214,7 +273,7 @@ Pipeline load_pipeline(const fs::path& file, const PluginRegistry& registry, con
       if (!params.IsMap()) throw Error(fmt::format("{}: 'params' of stage '{}' must be a mapping", at(file, params), spec.name));
       params_where = at(file, params);
       for (const auto& kv : params) {
-        const std::string key = kv.first.as<std::string>();
+        const std::string key = text_at(file, kv.first, "parameter name");
         const std::string where = fmt::format("{}: stage '{}'", at(file, kv.first), spec.name);
         const int idx = param_index(info, key);
         if (idx < 0) {
@@ -277,6 +336,18 @@ Pipeline load_pipeline(const fs::path& file, const PluginRegistry& registry, con
     }
   }
   return p;
+}
+}  // namespace
+
+Pipeline load_pipeline(const fs::path& file, const PluginRegistry& registry, const Overrides& overrides) {
+  try {
+    return load_pipeline_checked(file, registry, overrides);
+  } catch (const YAML::Exception& e) {
+    // A shape the reader did not foresee (e.g. a list where a value belongs): still the file and line, never
+    // an internal error.
+    throw Error(e.mark.line >= 0 ? fmt::format("{}:{}: unexpected YAML structure: {}", file.string(), e.mark.line + 1, e.msg)
+                                 : fmt::format("{}: unexpected YAML structure: {}", file.string(), e.msg));
+  }
 }
 
 std::vector<Overrides> sweep_members(const Pipeline& p) {

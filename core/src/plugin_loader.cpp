@@ -154,6 +154,13 @@ const LoadedPlugin& PluginRegistry::get(const std::string& name, int kind) const
   std::string hint = nearest_name(name, names);
   std::string msg = p ? fmt::format("plugin '{}' is not a {} plugin", name, kind_name)
                       : fmt::format("no {} plugin named '{}'", kind_name, name);
+  // A library of that name that was found but refused is the likelier story than a typo: say why.
+  if (!p)
+    for (const auto& problem : problems_)
+      if (problem.find("libcreepdem_" + name + ".so") != std::string::npos) {
+        msg += fmt::format(" that loads: {}", problem);
+        throw Error(msg);
+      }
   if (!hint.empty()) msg += fmt::format(" (did you mean '{}'?)", hint);
   std::string all;
   for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;

@@ -31,8 +31,12 @@ Unit parse_factor(const std::string& f, const std::string& whole) {
     base = f.substr(0, caret);
     char* end = nullptr;
     const std::string p = f.substr(caret + 1);
-    power = int(std::strtol(p.c_str(), &end, 10));
+    const long v = std::strtol(p.c_str(), &end, 10);
     if (p.empty() || *end) throw Error(fmt::format("unit '{}': bad exponent in '{}'", whole, f));
+    // Physical units never need more; a bound also keeps the dimension sums far from int overflow.
+    if (v < -12 || v > 12)
+      throw Error(fmt::format("unit '{}': exponent {} in '{}' is outside [-12, 12]", whole, p, f));
+    power = int(v);
   }
   auto it = table().find(base);
   if (it == table().end()) throw Error(fmt::format("unit '{}': unknown unit '{}'", whole, base));

@@ -1,0 +1,6 @@
+name: x
+stages:
+  - plugin: fixture_source
+    params:
+      stres: 1 MPa
+      length: [1, 2]
