@@ -42,7 +42,7 @@ trap 'rm -rf "$work"' EXIT
 cp -r "$anchors/." "$work/"
 chmod -R u+w "$work"
 packing="$root/bench/data/hooke_box_packing.txt"
-log="$work/runs.tsv"  # code threads rep wall_s pressure contacts0 contacts1 extra
+log="$work/runs.tsv"  # code threads rep wall_s pressure contacts0 contacts1 builds B/particle B/pair B/contact pairs cpu_s
 mpi="mpirun --allow-run-as-root --oversubscribe --bind-to core"
 
 run_ours() {  # label tree threads rep
@@ -55,7 +55,7 @@ label, t, rep, out = sys.argv[1:5]
 r = json.loads(out)
 print("\t".join(map(str, [label, t, rep, r["wall_s"], r["pressure_pa"], r["contacts_first"], r["contacts_last"],
                           r["neighbor_builds"], r["bytes_per_particle"], r["bytes_per_pair"], r["bytes_per_contact"],
-                          r["pairs"]])))
+                          r["pairs"], r["cpu_s"]])))
 EOF
 }
 
@@ -71,6 +71,7 @@ import re, sys
 ranks, rep, path = sys.argv[1:4]
 txt = open(path).read()
 wall = float(re.findall(r"Loop time of ([0-9.eE+-]+) on", txt)[-1])
+cpu_pct = float(re.findall(r"([0-9.]+)% CPU use with", txt)[-1])  # per rank, of the loop time
 lines = txt.splitlines()
 k = next(i for i, l in enumerate(lines) if l.split()[:1] == ["Step"])
 rows = []
@@ -78,7 +79,8 @@ for l in lines[k + 1:]:
     w = l.split()
     if not w or not w[0].isdigit(): break
     rows.append(w)
-print("\t".join(map(str, ["LAMMPS", ranks, rep, wall, rows[-1][2], rows[0][4], rows[-1][4], "", "", "", "", ""])))
+print("\t".join(map(str, ["LAMMPS", ranks, rep, wall, rows[-1][2], rows[0][4], rows[-1][4], "", "", "", "", "",
+                          wall * cpu_pct / 100 * int(ranks)])))
 EOF
 }
 
@@ -116,8 +118,8 @@ print(f"Measured {subprocess.run(['date', '-u', '+%Y-%m-%d %H:%M UTC'], capture_
       f"load average {lb} before, {la} after (other jobs share this machine).")
 print(f"{steps} steps, {reps} runs of each configuration, ours and LAMMPS alternating. "
       "Wall = the step loop only (LAMMPS: its `Loop time`). Median [min-max].\n")
-print("| code | threads / ranks | wall s | particle-steps/s | contact updates/s | pressure at end, Pa | contacts (mean of first, last) |")
-print("|---|---|---|---|---|---|---|")
+print("| code | threads / ranks | wall s | particle-steps/s | contact updates/s | CPU share | pressure at end, Pa | contacts (mean of first, last) |")
+print("|---|---|---|---|---|---|---|---|")
 labels = [l for l in ("creepdem", "creepdem-native", "LAMMPS") if any(k[0] == l for k in groups)]
 for t in (1, 2):
     for lab in labels:
@@ -128,8 +130,11 @@ for t in (1, 2):
         c = 0.5 * (float(g[0][5]) + float(g[0][6]))
         name = {"creepdem": "creepdem (default build)", "creepdem-native": "creepdem (-DCREEPDEM_NATIVE=ON)",
                 "LAMMPS": "LAMMPS 29 Sep 2021"}[lab]
+        # CPU share: CPU time of the run's threads or ranks over (wall x threads); below 100 % the
+        # machine was busy with other work and the run waited for a core.
+        share = statistics.median(float(r[12]) / (float(r[3]) * t) for r in g)
         print(f"| {name} | {t} | {m:.2f} [{w[0]:.2f}-{w[-1]:.2f}] | {pss(m):.3g} | {c * steps / m:.3g} | "
-              f"{float(g[0][4]):.1f} | {c:.0f} |")
+              f"{100 * share:.0f} % | {float(g[0][4]):.1f} | {c:.0f} |")
 print()
 for lab in [l for l in labels if l != "LAMMPS"]:
     for t in (1, 2):

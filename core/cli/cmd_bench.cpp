@@ -29,7 +29,7 @@ void print_text(const HookeBoxResult& r) {
   fmt::print("kinetic energy (end)   {:.6g} J\n", r.last.kinetic_energy);
   fmt::print("pairs in list (end)    {}\n", r.pairs);
   fmt::print("neighbor builds        {}\n", r.neighbor_builds);
-  fmt::print("wall (step loop)       {:.3f} s\n", r.wall_s);
+  fmt::print("wall (step loop)       {:.3f} s  (CPU {:.3f} s, all threads)\n", r.wall_s, r.cpu_s);
   fmt::print("particle-steps/s       {:.4g}\n", r.particle_steps_per_s);
   fmt::print("contact updates/s      {:.4g}\n", r.contact_updates_per_s);
   fmt::print("bytes per particle     {:.0f}\n", r.bytes_per_particle);
@@ -41,11 +41,11 @@ void print_json(const HookeBoxResult& r) {
              "\"particle_steps_per_s\": {:.6g}, \"contact_updates_per_s\": {:.6g}, \"steps\": {}, \"threads\": {}, "
              "\"neighbor_builds\": {}, \"bytes_per_particle\": {:.1f}, \"bytes_per_contact\": {:.1f}, "
              "\"bytes_per_pair\": {:.1f}, \"pairs\": {}, \"contacts_first\": {}, \"contacts_last\": {}, "
-             "\"pressure_step0_pa\": {}, \"pzz_pa\": {}, \"kinetic_energy_j\": {}}}\n",
+             "\"pressure_step0_pa\": {}, \"pzz_pa\": {}, \"kinetic_energy_j\": {}, \"cpu_s\": {:.6f}}}\n",
              r.particles, r.contacts_mean, r.last.pressure, r.wall_s, r.particle_steps_per_s,
              r.contact_updates_per_s, r.steps, r.threads, r.neighbor_builds, r.bytes_per_particle,
              r.bytes_per_contact, r.bytes_per_pair, r.pairs, r.first.contacts, r.last.contacts, r.first.pressure,
-             r.last.pzz, r.last.kinetic_energy);
+             r.last.pzz, r.last.kinetic_energy, r.cpu_s);
 }
 }  // namespace
 

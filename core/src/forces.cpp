@@ -1,19 +1,23 @@
 // The force loop: for every pair in the list, contact geometry and relative motion, the contact law
 // (a plugin, called through its C table), and the forces and torques on both sides.
 //
-// One parallel pass over the pair list (OpenMP, static schedule over blocks of pairs). Each thread takes its
-// share of the blocks and, per block:
-//   1. geometry: distance, overlap and normal of every pair, listing contacts and non-contacts apart by index
-//      arithmetic (whether two spheres touch is unpredictable: a branch on it in the long contact loop would
-//      stall the pipeline);
+// One parallel pass over the pair list (OpenMP, static schedule over blocks of 64 pairs). Per block:
+//   1. geometry: distance, overlap and normal of every pair; contacts and non-contacts are listed apart by
+//      index arithmetic, not a branch (whether two spheres touch is unpredictable, and a mispredicted branch
+//      per pair cost a third of the loop);
 //   2. non-contacts: no force, and a contact that has just ended forgets its history;
-//   3. contacts: relative velocity, the contact law, and the forces and torques added to the thread's sums.
-// Each pair's result is also stored in the pair list (fn, fs, normal, overlap: what diagnostics read).
+//   3. the contact law's input for every contact (relative velocity at the contact point, effective mass);
+//   4. new contacts get their model and history; tangent histories are turned into the tangent plane;
+//   5. the contact laws;
+//   6. forces stored in the pair list (fn, fs, normal, overlap: what diagnostics read) and added to both sides.
+// Short passes let the processor overlap the work of many contacts (square roots, divisions, the law's
+// call) instead of running one long dependent chain per contact.
+//
 // Thread 0 adds straight into the particle arrays, the other threads into private arrays that are then added
 // to the particles' in thread order. The result depends on the thread count but never on timing, so two runs
 // with the same thread count are bit-identical.
 //
-// The kernel works on raw arrays copied into locals (PairKernel) and on plain 3-vectors held in registers:
+// The kernel reads raw arrays copied into locals (PairKernel) and works on plain 3-vectors held in registers:
 // the contact law is an opaque call, after which the compiler must otherwise reload everything it cannot
 // prove unchanged.
 #include <creepdem/errors.hpp>
@@ -84,8 +88,10 @@ struct ThreadSums {
 // are allocated once, and two Worlds stepped from different threads never share them.
 thread_local ThreadSums tl_sums;
 
-inline double* xyz(std::vector<Vec3>& v) { return v.data()->data(); }
-inline const double* xyz(const std::vector<Vec3>& v) { return v.data()->data(); }
+// The x, y, z of consecutive vectors as one array of doubles (Vec3 is three packed doubles).
+inline double* xyz(Vec3* v) { return v ? v->data() : nullptr; }
+inline double* xyz(std::vector<Vec3>& v) { return xyz(v.data()); }
+inline const double* xyz(const std::vector<Vec3>& v) { return v.empty() ? nullptr : v.data()->data(); }
 
 // The World's arrays as the force loop reads and writes them.
 struct PairKernel {
@@ -282,6 +288,23 @@ struct PairKernel {
   }
 };
 
+// All passes over one block of pairs [k0, k1). In a baseline x86-64 build with GCC this function is compiled
+// twice, for the baseline instruction set and for AVX2/FMA (x86-64-v3), and the loader picks the one the CPU
+// runs (an ifunc): the default build stays portable and still gets three-operand and fused instructions
+// (14% fewer instructions, about 5% less time here). Builds that already target AVX2 (CREEPDEM_NATIVE) skip it.
+#if defined(__x86_64__) && defined(__ELF__) && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && \
+    !defined(__AVX2__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
+void process_block(const PairKernel& kernel, size_t k0, size_t k1, BlockGeometry& g, const SumsView& sums) {
+  kernel.geometry(k0, k1, g);
+  kernel.separations(g);
+  kernel.inputs(g);
+  kernel.histories(g);
+  kernel.laws(g);
+  kernel.apply(g, sums);
+}
+
 }  // namespace
 
 void World::compute_forces() {
@@ -324,17 +347,10 @@ void World::compute_forces() {
     mine.wall_force.assign(nw, Vec3::Zero());
     mine.wall_stiffness.assign(nw, 0.0);
     team[t] = &mine;
-    const SumsView sums{force->data(), torque->data(), xyz(mine.wall_force), mine.wall_stiffness.data()};
+    const SumsView sums{xyz(force), xyz(torque), xyz(mine.wall_force), mine.wall_stiffness.data()};
     BlockGeometry g;
 #pragma omp for schedule(static)
-    for (size_t b = 0; b < nblocks; ++b) {
-      kernel.geometry(b * kBlock, std::min(np, (b + 1) * kBlock), g);
-      kernel.separations(g);
-      kernel.inputs(g);
-      kernel.histories(g);
-      kernel.laws(g);
-      kernel.apply(g, sums);
-    }
+    for (size_t b = 0; b < nblocks; ++b) process_block(kernel, b * kBlock, std::min(np, (b + 1) * kBlock), g, sums);
     // (the loop's implicit barrier: every thread's sums are complete)
 #pragma omp for schedule(static)
     for (size_t p = 0; p < nparticles; ++p) {
