@@ -58,9 +58,10 @@ if ! grep -q 'add_subdirectory(fuzz)' "$root/tests/CMakeLists.txt"; then
   echo 'cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL include ${CMAKE_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)' > "$hook"
   cmake_args+=(-DCMAKE_PROJECT_INCLUDE="$hook")
 fi
-cmake "${cmake_args[@]}" >"$build.configure.log" 2>&1 || { cat "$build.configure.log" >&2; die "cmake configure failed"; }
-cmake --build "$build" -j"$jobs" --target "${harnesses[@]}" >"$build.build.log" 2>&1 \
-  || { tail -50 "$build.build.log" >&2; die "build failed (log: $build.build.log)"; }
+mkdir -p "$build"
+cmake "${cmake_args[@]}" >"$build/configure.log" 2>&1 || { cat "$build/configure.log" >&2; die "cmake configure failed"; }
+cmake --build "$build" -j"$jobs" --target "${harnesses[@]}" >"$build/build.log" 2>&1 \
+  || { tail -50 "$build/build.log" >&2; die "build failed (log: $build/build.log)"; }
 
 # --- run ------------------------------------------------------------------------------------------------
 status=0

@@ -8,13 +8,16 @@
 //   aggregate-mortar   burgers, Eq. 2 with E = 55 GPa, nu = 0.25 (G = E / (2 (1 + nu))) for the aggregate and
 //                      nu_eq2 (default 0.25, the reading Table 3 supports) in Eq. 2's (1 + nu) factors
 //   aggregate-agg.     linear, k_n = 2 E L, k_s = E L/(1 + nu) (the beam convention of Eq. 1), friction 0.5
-//   particle-platen    linear, k_n = wall_stiffness_factor x (mortar-mortar k_mn), k_s likewise x k_ms, friction
+//   particle-platen    platen (platen_contact.cpp: linear springs from the overlap the contact has when it is
+//                      made, so the platens start seated without the specimen stages' pressing preload),
+//                      k_n = wall_stiffness_factor x (mortar-mortar k_mn), k_s likewise x k_ms, friction
 //                      wall_friction = 0.5 (unlubricated steel platens hold the specimen's ends sideways).
 //                      wall_friction = 0 gives frictionless platens (k_s = 0), the idealised test; the engine's
 //                      quasi-static solver cannot yet handle the lateral rigid-body modes that leaves.
+//                      wall_model: linear keeps the preparation's wall overlaps as preload.
 // The law of each pair is a TEXT parameter (e.g. mortar_mortar_model: burgers). The stage derives parameters
-// for `burgers` (the two mortar pairs) and `linear` (every pair); for any other contact plugin, or to change a
-// derived value, give them as "<pair>_params: key=value, ..." (SI), which is passed to the plugin as is.
+// for `burgers` (the two mortar pairs), `linear` (every pair) and `platen` (walls); for any other contact plugin,
+// or to change a derived value, give them as "<pair>_params: key=value, ..." (SI), passed to the plugin as is.
 //
 // Bonding: bond_current_contacts() marks every particle-particle contact now active as bonded (all three phase
 // pairs: the API has no per-pair bonding; aggregate-aggregate contacts are rare inside the mortar matrix),
@@ -23,8 +26,10 @@
 //
 // Blackboard: writes "contact_macro" = [E1, E2, eta1, eta2, nu_mortar, E_aggregate, nu_aggregate, L, nu_eq2]
 // for the weibull stage (it re-derives Eq. 2 with a scaled aggregate or mortar modulus).
-// Results: contact counts per phase pair, bonded count, the macro values and every micro value used, each
-// key with its unit.
+// Results: contact_count_<pair>, bonded_contact_count, macro_E1_pa ... macro_eta2_pa_s, macro_source, and every
+// value handed to a contact plugin as assigned_<pair>_<parameter>_<unit> (e.g. assigned_mortar_mortar_k_mn_n_per_m;
+// "assigned_" so they do not collide with micro_parameters' audit keys); pair is mortar_mortar,
+// aggregate_mortar, aggregate_aggregate or wall.
 #include <creepdem/stage_helper.hpp>
 
 #include <cmath>
@@ -51,14 +56,16 @@ struct Inputs {
 
 // Parameters this stage knows how to derive for `model` on `pair`; nullopt when it has no rule.
 std::optional<kv::List> derive(const std::string& model, Pair pair, const Inputs& in) {
+  std::string model_for_rules = model;  // `platen` takes the wall values of `linear`
   const micro::BurgersMicro mm = micro::mortar_mortar(in.macro, in.L, in.nu_m);
   const micro::BurgersMicro am = micro::aggregate_mortar(in.macro, in.L, in.nu_eq2, in.E_a, in.nu_a);
   if (model == "burgers" && (pair == kMortarMortar || pair == kAggregateMortar)) {
     const micro::BurgersMicro& b = pair == kMortarMortar ? mm : am;
-    return kv::List{{"k_mn", b.k_mn}, {"c_mn", b.c_mn}, {"k_kn", b.k_kn}, {"c_kn", b.c_kn}, {"k_ms", b.k_ms},
+    return kv::List{{"k_mn", b.k_mn}, {"c_mn", b.c_mn}, {"k_kn", b.k_kn}, {"c_kn", b.c_kn},          {"k_ms", b.k_ms},
                     {"c_ms", b.c_ms}, {"k_ks", b.k_ks}, {"c_ks", b.c_ks}, {"friction", in.mu_mortar}};
   }
-  if (model == "linear") {
+  if (model == "platen" && pair == kWall) model_for_rules = "linear";
+  if (model_for_rules == "linear") {
     switch (pair) {
       case kMortarMortar:  // the mortar's instantaneous (Maxwell) springs
         return kv::List{{"k_n", mm.k_mn}, {"k_s", mm.k_ms}, {"friction", in.mu_mortar}};
@@ -128,7 +135,8 @@ struct ContactAssignment {
       creepdem::number_param("eta2", "Pa*s", 0.0, 0.0, 1e20, "mortar Kelvin viscosity (0: Table 2)"),
       creepdem::number_param("mortar_diameter", "m", 0.0, 0.0, 1.0,
                              "L of Eq. 1/2 (0: blackboard 'mortar_diameter' from gradation)"),
-      creepdem::number_param("nu_mortar", "1", 0.5, 0.0, 0.5, "mortar Poisson's ratio in Eq. 1/2 (0.5 matches Table 3)"),
+      creepdem::number_param("nu_mortar", "1", 0.5, 0.0, 0.5,
+                             "mortar Poisson's ratio in Eq. 1/2 (0.5 matches Table 3)"),
       creepdem::number_param("nu_eq2", "1", 0.25, 0.0, 0.5,
                              "Poisson's ratio in Eq. 2's (1+nu) factors (0.25: the aggregate's, Table 3's reading)"),
       creepdem::number_param("aggregate_modulus", "Pa", 55e9, 1.0, 1e15, "aggregate Young's modulus E"),
@@ -143,7 +151,8 @@ struct ContactAssignment {
       creepdem::text_param("mortar_mortar_model", "burgers", "contact plugin for mortar-mortar contacts"),
       creepdem::text_param("aggregate_mortar_model", "burgers", "contact plugin for aggregate-mortar contacts"),
       creepdem::text_param("aggregate_aggregate_model", "linear", "contact plugin for aggregate-aggregate contacts"),
-      creepdem::text_param("wall_model", "linear", "contact plugin for particle-platen contacts"),
+      creepdem::text_param("wall_model", "platen",
+                           "contact plugin for particle-wall contacts (platen: seated, no preload)"),
       creepdem::text_param("mortar_mortar_params", "", "extra/overriding key=value (SI) for that plugin"),
       creepdem::text_param("aggregate_mortar_params", "", "extra/overriding key=value (SI) for that plugin"),
       creepdem::text_param("aggregate_aggregate_params", "", "extra/overriding key=value (SI) for that plugin"),
@@ -177,16 +186,20 @@ struct ContactAssignment {
         kv::merge(*derived, values);
         values = *derived;
       } else if (values.empty()) {
-        throw StageError(pair + "_model '" + plugin + "': this stage derives parameters only for 'burgers' " +
-                         "(mortar pairs) and 'linear' (every pair); give the parameters as " + pair +
-                         "_params: \"key=value, ...\" (SI)");
+        // Let the host say first whether such a plugin exists at all (its message suggests near names).
+        std::string why = "it is a contact plugin";
+        if (ctx.api->add_contact_model(ctx.h, plugin.c_str(), 0, nullptr, nullptr) < 0)
+          why = ctx.api->last_error(ctx.h);
+        throw StageError(pair + "_model '" + plugin + "' (" + why + "): this stage derives parameters only for " +
+                         "'burgers' (mortar pairs), 'linear' (every pair) and 'platen' (walls); for others give " +
+                         "them as " + pair + "_params: \"key=value, ...\" (SI)");
       }
       try {
         model[p] = ctx.add_contact_model(plugin, values);
       } catch (const StageError& e) {
         throw StageError(pair + " contacts: " + e.what());
       }
-      for (const auto& [k, v] : values) ctx.set_result("micro_" + pair + "_" + k + unit_suffix(k), v);
+      for (const auto& [k, v] : values) ctx.set_result("assigned_" + pair + "_" + k + unit_suffix(k), v);
       ctx.set_result_text("contact_model_" + pair, plugin);
     }
     ctx.check(ctx.api->assign_contacts(ctx.h, 1, 1, model[kMortarMortar], 0), "assign mortar-mortar");
