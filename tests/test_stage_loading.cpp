@@ -4,14 +4,18 @@
 //  - the creep curve has a Burger's shape: the least-squares fit has R^2 > 0.999, and its retardation time and
 //    eta1/E2 are the mortar's: every contact's Maxwell and Kelvin bodies share Table 2's time constants, so a
 //    linear network of them creeps with exactly those (the elastic platen contacts only add to 1/E1);
-//  - the same with the dynamic (explicit, mass-scaled) integrator, whose inertia guard stays quiet here.
-// Run sizes: 10 s ramp, 1500 s hold (2.3 retardation times); quasi-static 5 s steps; dynamic 0.25 s steps.
+//  - the same with the dynamic (explicit, mass-scaled) integrator, whose inertia guard stays quiet here;
+//  - unloading and recovery follow Boltzmann superposition of the Burger's curve fitted to the hold.
+// Run sizes: 10 s ramp, 1500 s hold (2.3 retardation times); quasi-static 10 s steps (20 in the ramp, 170 in
+// all); dynamic 0.25 s steps (~6500 with the ramp and the settling start of the hold).
 // The platens have contact_assignment's default friction 0.5 (the quasi-static solver does not converge with the
-// lateral rigid-body modes frictionless platens leave).
+// lateral rigid-body modes frictionless platens leave) and the `linear` law (see CreepRun).
 #define BOOST_TEST_MODULE stage_loading
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "test_stage_lattice_block.hpp"
 #include "test_stage_run_helpers.hpp"
@@ -30,22 +34,27 @@ struct CreepRun {
   explicit CreepRun(const creepdem::ParamMap& loading)
       : host(test_stage::registry(), 7, 40.0, test_stage::out_dir("stage_loading")) {
     test_block::fcc_block(host, 8, 8, 3);
-    test_stage::run(host, "contact_assignment");
-    creepdem::ParamMap p{{"stress", num(kStress)}, {"ramp_time", num(kRamp)}, {"duration", num(kHold)},
-                         {"output_interval", num(10.0)}};
+    // `linear` platens: the lattice block carries no preparation preload (the reason for the default `platen`
+    // law), and the quasi-static solver needs the shear stiffness a loaded platen contact has at the first step
+    // (a `platen` contact starts at zero force, so its Coulomb cap, and with it the specimen's lateral support,
+    // is zero then; see the report).
+    test_stage::run(host, "contact_assignment", {{"wall_model", txt("linear")}});
+    creepdem::ParamMap p{
+        {"stress", num(kStress)}, {"ramp_time", num(kRamp)}, {"duration", num(kHold)}, {"output_interval", num(10.0)}};
     for (const auto& [k, v] : loading) p[k] = v;
     test_stage::run(host, "loading", p);
     test_stage::run(host, "postprocess");
-    BOOST_TEST_MESSAGE("R^2 " << result(host, "burgers_fit_r2") << ", tau " << result(host, "burgers_fit_retardation_time_s")
-                              << " s, eta1/E2 " << result(host, "burgers_fit_eta1_pa_s") / result(host, "burgers_fit_E2_pa")
-                              << " s, E1 " << result(host, "burgers_fit_E1_pa") << " Pa, platen deviation max "
+    BOOST_TEST_MESSAGE("R^2 " << result(host, "burgers_fit_r2") << ", tau "
+                              << result(host, "burgers_fit_retardation_time_s") << " s, eta1/E2 "
+                              << result(host, "burgers_fit_eta1_pa_s") / result(host, "burgers_fit_E2_pa") << " s, E1 "
+                              << result(host, "burgers_fit_E1_pa") << " Pa, platen deviation max "
                               << result(host, "servo_max_rel_deviation_hold") << ", imbalance "
                               << result(host, "platen_force_imbalance_max"));
   }
 };
 
 const CreepRun& quasi_static_run() {
-  static const CreepRun run({});
+  static const CreepRun run({{"dt", num(10.0)}});
   return run;
 }
 
@@ -62,6 +71,20 @@ void check_burgers_shape(const CreepRun& r) {
 }
 
 }  // namespace
+
+// Strain of a Burger's body (mixture-level fit) under a piecewise-linear stress history: the sum over the
+// ramps of slope x the integral of J(t - s) ds (Boltzmann superposition).
+struct Ramp {
+  double t0, t1, slope;  // s, s, Pa/s
+};
+double boltzmann_strain(double E1, double E2, double eta1, double eta2, const std::vector<Ramp>& ramps, double t) {
+  const double tau = eta2 / E2;
+  auto F = [&](double x) { return x / E1 + x * x / (2 * eta1) + (x + tau * std::exp(-x / tau)) / E2; };  // int J dx
+  double e = 0;
+  for (const auto& r : ramps)
+    if (t > r.t0) e += r.slope * (F(t - r.t0) - F(t - std::min(t, r.t1)));
+  return e;
+}
 
 BOOST_AUTO_TEST_CASE(platen_stress_stays_within_two_percent_through_the_hold) {
   const auto& r = quasi_static_run();
@@ -100,4 +123,50 @@ BOOST_AUTO_TEST_CASE(dynamic_mass_scaled_run_agrees_and_its_inertia_is_small) {
   // Both integrators describe the same specimen: the strains at the end of the hold agree.
   BOOST_TEST(result(r.host, "strain_end_of_hold") == result(quasi_static_run().host, "strain_end_of_hold"),
              boost::test_tools::tolerance(0.03));
+}
+
+BOOST_AUTO_TEST_CASE(recovery_after_unloading_follows_boltzmann_superposition) {
+  const double hold = 900, recovery = 900, seating = 0.01 * kStress;
+  const CreepRun r({{"duration", num(hold)}, {"recovery", num(recovery)}, {"dt", num(10.0)}});
+  const double E1 = result(r.host, "burgers_fit_E1_pa"), E2 = result(r.host, "burgers_fit_E2_pa");
+  const double eta1 = result(r.host, "burgers_fit_eta1_pa_s"), eta2 = result(r.host, "burgers_fit_eta2_pa_s");
+  const std::vector<Ramp> history{{0, kRamp, kStress / kRamp},
+                                  {kRamp + hold, 2 * kRamp + hold, (seating - kStress) / kRamp}};
+  const auto& t = r.host.arrays.at("creep_time_s");
+  const auto& e = r.host.arrays.at("creep_strain");
+  const double peak = boltzmann_strain(E1, E2, eta1, eta2, history, kRamp + hold);
+  double worst = 0;
+  size_t compared = 0;
+  for (size_t k = 0; k < t.size(); ++k)
+    if (t[k] > 2 * kRamp + hold) {
+      worst = std::max(worst, std::abs(e[k] - boltzmann_strain(E1, E2, eta1, eta2, history, t[k])) / peak);
+      ++compared;
+    }
+  BOOST_TEST_MESSAGE("recovery: " << compared << " samples, worst |simulated - Boltzmann| / peak strain " << worst
+                                  << ", recovered fraction " << result(r.host, "creep_recovered_fraction"));
+  BOOST_TEST(compared > 50u);
+  BOOST_TEST(worst < 0.01);
+  // postprocess' recovered fraction is (strain at the end of the hold - final strain) / the former.
+  size_t end_hold = 0;
+  while (t[end_hold + 1] <= kRamp + hold + 1e-9) ++end_hold;
+  BOOST_TEST(result(r.host, "creep_recovered_fraction") == (e[end_hold] - e.back()) / e[end_hold],
+             boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(result(r.host, "creep_recovered_fraction") > 0.5);
+}
+
+BOOST_AUTO_TEST_CASE(inertia_guard_warns_when_steps_are_coarse_for_a_tall_block) {
+  // 5 x 5 x 10 cells (1000 spheres, 20 layers): its lowest period at 2 s steps is several hundred seconds, so
+  // the mass-scaled response lags the quasi-static one and the guard must say so.
+  creepdem::StageHost host(test_stage::registry(), 7, 40.0, test_stage::out_dir("stage_loading"));
+  test_block::fcc_block(host, 5, 5, 10);
+  test_stage::run(host, "contact_assignment");
+  test_stage::run(
+      host, "loading",
+      {{"integrator", txt("dynamic")}, {"dt", num(2.0)}, {"ramp_steps", num(500)}, {"duration", num(600.0)}});
+  BOOST_TEST_MESSAGE("tall block, 2 s steps: KE/SE max " << result(host, "kinetic_to_stored_energy_max"));
+  BOOST_TEST(result(host, "kinetic_to_stored_energy_max") > 1e-3);
+  BOOST_TEST(result(host, "inertia_warning") == 1.0);
+  bool logged = false;
+  for (const auto& line : host.log_lines) logged = logged || line.find("kinetic/stored energy") != std::string::npos;
+  BOOST_TEST(logged);
 }

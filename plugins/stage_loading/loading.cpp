@@ -4,6 +4,9 @@
 // top platen carries the target compressive stress over the nominal area A = lx ly (blackboard "box"; else the
 // particles' x-y extent). Gravity is switched off (the specimen's weight is 0.1% of the load, and a mass-scaled
 // weight would be absurd).
+// The test starts at rest: free spheres' velocities are zeroed (the preparation may leave them moving); clumps
+// cannot be stopped through the host API, so the dynamic integrator refuses to start while they move by more
+// than 1e-3 diameters per step (result kinetic_energy_left_in_clumps_j).
 // Schedule (time from the start of loading): a linear ramp 0 -> stress over ramp_time, the hold at stress for
 // `duration`; with recovery > 0, an unloading ramp (ramp_time) down to a seating stress (seating_fraction x
 // stress, so the platen stays on the specimen) held for `recovery`.
@@ -18,11 +21,11 @@
 //     at dt_ramp. Local damping (default 0.7) on the particles and the platen. The top platen is a dead load
 //     (platen_control = dead_load: a small damped mass under the target force) or the engine's proportional
 //     servo with integral action (servo); see platen_dead_load.hpp for why the dead load is the default.
-//     Inertia guard: kinetic / stored energy sampled through the hold; its square root is about the relative
-//     lag of the response behind the quasi-static one; above energy_ratio_warn the stage warns
-//     (inertia_warning = 1). The lowest period grows with the specimen's height: ~40 steps per particle
-//     diameter of height at safety 0.5 (a 14-diameter FCC block: ~600 steps), so a full 80 mm specimen of 1 mm
-//     spheres needs ~2e3 steps per period and dt well below 0.1 s to be quasi-static over a 648 s retardation.
+//     Inertia guard: kinetic / stored energy sampled through the hold; its square root bounds the relative error
+//     of the fitted time constants (about twice it, on FCC blocks); above energy_ratio_warn the stage warns
+//     (inertia_warning = 1). The lowest period grows with the specimen's height (a bonded FCC block 14 diameters
+//     high: ~600 steps at safety 0.5): a 1000-sphere block 20 layers high is within 2% at dt = 0.5 s (KE/SE
+//     1.8e-3), 8% at 2 s (2e-2); a full 80 mm specimen of 1 mm spheres needs ~5x smaller steps for the same.
 //
 // Output: axial strain = (h0 - h(t)) / h0 with h the platen gap (compressive > 0), the stress measured on the top
 // platen, every output_interval (ramps: ramp_time / 20) into curves.csv (curve name param) and the HDF5 series
@@ -64,7 +67,8 @@ double nominal_area(const StageContext& ctx) {
   if (n == 0) throw StageError("loading: no particles");
   double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
   for (size_t p = 0; p < n; ++p)
-    for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], x[3 * p + d] - r[p]), hi[d] = std::max(hi[d], x[3 * p + d] + r[p]);
+    for (int d = 0; d < 2; ++d)
+      lo[d] = std::min(lo[d], x[3 * p + d] - r[p]), hi[d] = std::max(hi[d], x[3 * p + d] + r[p]);
   return (hi[0] - lo[0]) * (hi[1] - lo[1]);
 }
 
@@ -95,18 +99,22 @@ struct Loading {
       creepdem::number_param("recovery", "s", 0.0, 0.0, 1e9, "recovery time after unloading (0: no unloading)"),
       creepdem::number_param("seating_fraction", "1", 0.01, 1e-6, 0.5, "seating stress during recovery / stress"),
       creepdem::text_param("integrator", "quasi_static", "quasi_static or dynamic (explicit, mass-scaled)"),
-      creepdem::number_param("dt", "s", 0.0, 0.0, 1e5, "step of the hold and recovery (0: 5 s quasi-static, 0.5 s dynamic)"),
+      creepdem::number_param("dt", "s", 0.0, 0.0, 1e5,
+                             "step of the hold and recovery (0: 5 s quasi-static, 0.5 s dynamic)"),
       creepdem::number_param("ramp_steps", "1", 0, 0, 1e9,
                              "steps per ramp (0: 20 quasi-static; dynamic: ~5 lowest periods of the specimen)"),
-      creepdem::number_param("settle_time", "s", 0.0, 0.0, 1e9, "dynamic: start of a hold at the ramp's step (0: ramp_time)"),
+      creepdem::number_param("settle_time", "s", 0.0, 0.0, 1e9,
+                             "dynamic: start of a hold at the ramp's step (0: ramp_time)"),
       creepdem::number_param("safety", "1", 0.8, 1e-3, 1.0, "dynamic: time step / critical time step"),
       creepdem::number_param("local_damping", "1", 0.7, 0.0, 0.99, "dynamic: PFC local damping coefficient"),
       creepdem::text_param("platen_control", "dead_load", "dynamic: dead_load or servo"),
       creepdem::number_param("platen_safety", "1", 0.5, 1e-3, 1.5, "dynamic, dead load: omega_platen x dt"),
       creepdem::number_param("servo_relaxation", "1", 0.5, 1e-6, 1.0, "dynamic, servo: error fraction per step"),
       creepdem::number_param("servo_integral", "1", 1.0, 0.0, 10.0, "dynamic, servo: integral gain / critical"),
-      creepdem::number_param("servo_max_strain_step", "1", 1e-4, 1e-12, 1.0, "dynamic: cap on platen travel per step / h0"),
-      creepdem::number_param("energy_ratio_warn", "1", 1e-3, 0.0, 1e9, "dynamic: warn above this kinetic/stored energy"),
+      creepdem::number_param("servo_max_strain_step", "1", 1e-4, 1e-12, 1.0,
+                             "dynamic: cap on platen travel per step / h0"),
+      creepdem::number_param("energy_ratio_warn", "1", 1e-3, 0.0, 1e9,
+                             "dynamic: warn above this kinetic/stored energy"),
       creepdem::number_param("area", "m^2", 0.0, 0.0, 1e6, "loaded area (0: lx ly from the blackboard 'box')"),
       creepdem::number_param("output_interval", "s", 30.0, 1e-9, 1e9, "sampling interval of the hold/recovery"),
       creepdem::text_param("curve", "simulated", "curve name in curves.csv"),
@@ -135,6 +143,25 @@ struct Loading {
       ctx.check(api->set_wall_velocity(h, wall, zero), "platen at rest");
     }
     ctx.check(api->set_gravity(h, zero), "gravity off");
+    // The test starts at rest: motion left over from the preparation would be multiplied by the mass scaling
+    // (1e10 and more) into a blow-up. Free spheres are stopped here; clump velocities are out of the host API's
+    // reach, so what they carry is reported.
+    const double ke_before = api->kinetic_energy(h);
+    double clump_speed = 0;  // fastest clump member left moving
+    {
+      const size_t n = api->particle_count(h);
+      double* v = api->velocities(h);
+      const int32_t* clump = api->clump_ids(h);
+      for (size_t p = 0; p < n; ++p) {
+        if (clump[p] < 0)
+          v[3 * p] = v[3 * p + 1] = v[3 * p + 2] = 0.0;
+        else
+          clump_speed = std::max(clump_speed, std::hypot(v[3 * p], v[3 * p + 1], v[3 * p + 2]));
+      }
+    }
+    const double ke_after = api->kinetic_energy(h);
+    ctx.set_result("kinetic_energy_at_start_j", ke_before);
+    ctx.set_result("kinetic_energy_left_in_clumps_j", ke_after);
     creepdem_wall_state top{}, bottom{};
     ctx.check(api->get_wall(h, pl.top, &top), "get_wall");
     ctx.check(api->get_wall(h, pl.bottom, &bottom), "get_wall");
@@ -160,7 +187,8 @@ struct Loading {
       o.stress = stress;
       o.dead_load = ctx.text("platen_control") == "dead_load";
       if (!o.dead_load && ctx.text("platen_control") != "servo")
-        throw StageError("loading: platen_control must be 'dead_load' or 'servo', got '" + ctx.text("platen_control") + "'");
+        throw StageError("loading: platen_control must be 'dead_load' or 'servo', got '" + ctx.text("platen_control") +
+                         "'");
       ctx.check(api->set_local_damping(h, o.alpha), "local damping");
       // Critical step as found; Weibull-heterogeneous contacts may be stiffer than their model's set 0, which
       // is all the engine's estimate looks at.
@@ -178,6 +206,18 @@ struct Loading {
       o.k_particle = n ? msum / double(n) / (o.dt_crit * o.dt_crit) : 0.0;  // the platen's fallback stiffness
       period_steps = 40.0 * (pl.h0 / mean_diameter(ctx)) * (0.5 / o.safety);
       if (ramp_steps == 0) ramp_steps = uint64_t(std::ceil(std::max(100.0, 5 * period_steps)));
+      // Motion left over from the preparation keeps its speed when the masses grow; at mass-scaled steps it
+      // moves the clumps by v dt per step (1e4 times more than at the preparation's step).
+      if (clump_speed * ramp_time / double(ramp_steps) > 1e-3 * mean_diameter(ctx)) {
+        char msg[400];
+        std::snprintf(msg, sizeof msg,
+                      "loading: clumps still move at up to %.3g m/s from the preparation, %.3g diameters per "
+                      "mass-scaled step; the host API cannot stop clumps (it needs a zero_velocities call), so the "
+                      "dynamic integrator would tear the specimen apart: end the preparation at rest or use "
+                      "integrator: quasi_static",
+                      clump_speed, clump_speed * ramp_time / double(ramp_steps) / mean_diameter(ctx));
+        throw StageError(msg);
+      }
       stepper = std::make_unique<creepdem::loading::Dynamic>(ctx, pl, o);
     }
     const double dt_ramp = ramp_time / double(ramp_steps);
@@ -188,8 +228,8 @@ struct Loading {
     std::vector<double> ts, eps, sig;
     double max_dev = 0, sum_dev2 = 0, imbalance_max = 0, ratio_max = 0, ratio_sum = 0, ratio_last = 0;
     size_t n_dev = 0, n_ratio = 0;
-    const char* names[] = {"time_s", "strain", "stress_pa", "target_pa", "bottom_stress_pa", "kinetic_energy_j",
-                           "stored_energy_j", "mass_scale"};
+    const char* names[] = {"time_s",           "strain",           "stress_pa",       "target_pa",
+                           "bottom_stress_pa", "kinetic_energy_j", "stored_energy_j", "mass_scale"};
     const char* units[] = {"s", "1", "Pa", "Pa", "Pa", "J", "J", "1"};
     auto sample = [&](double target, bool in_hold) {
       const double t = api->time(h) - t_start;
@@ -230,11 +270,13 @@ struct Loading {
     };
 
     sample(0.0, false);
-    phase(ramp_time, dt_ramp, true, ramp_time / 20, false, [&](double t) { return stress * std::min(1.0, t / ramp_time); });
+    phase(ramp_time, dt_ramp, true, ramp_time / 20, false,
+          [&](double t) { return stress * std::min(1.0, t / ramp_time); });
     // Dynamic: the first part of the hold at the ramp's step, so the ramp's elastic motion dies out (several
     // lowest periods) before the masses grow by (dt / dt_ramp)^2.
-    const double settle =
-        stepper->needs_settling() ? std::min(hold, ctx.number("settle_time") > 0 ? ctx.number("settle_time") : ramp_time) : 0.0;
+    const double settle = stepper->needs_settling()
+                              ? std::min(hold, ctx.number("settle_time") > 0 ? ctx.number("settle_time") : ramp_time)
+                              : 0.0;
     phase(settle, dt_ramp, true, ramp_time / 20, true, [&](double) { return stress; });
     phase(hold - settle, dt_hold, false, out_dt, true, [&](double) { return stress; });
     if (recovery > 0) {

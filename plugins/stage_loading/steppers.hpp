@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdio>
 #include <string>
 
 #include "platen_dead_load.hpp"
@@ -98,27 +99,37 @@ class Dynamic final : public Stepper {
   void begin_phase(double dt, bool fine) override {
     set_mass_factor(std::max(1.0, std::pow(dt / (o_.safety * o_.dt_crit), 2)));
     (fine ? mass_fine_ : mass_coarse_) = ctx_.api->mass_scale(ctx_.h);
+    fine_ = fine;
     ctx_.check(ctx_.api->set_timestep(ctx_.h, dt), "set_timestep");
     creepdem_wall_state tw{};
     ctx_.check(ctx_.api->get_wall(ctx_.h, p_.top, &tw), "get_wall");
-    platen_.set_step(dt, tw.stiffness > 0 ? tw.stiffness : o_.k_particle * factor_, o_.platen_safety);
-    if (!fine) platen_mass_coarse_ = platen_.mass();
+    platen_.set_step(dt, o_.platen_safety, std::max(tw.stiffness, o_.k_particle));
+
     vmax_ = o_.max_travel * p_.h0 / dt;
+    char msg[256];
+    std::snprintf(
+        msg, sizeof msg,
+        "loading: dynamic phase, dt %.4g s, masses x %.4g, platen on %.4g N/m of contacts, platen mass %.4g kg", dt,
+        factor_, tw.stiffness, platen_.mass());
+    ctx_.log(msg);
   }
   void step(double target_begin, double) override {
     creepdem_wall_state tw{}, bw{};
     const double s = platen_stress(ctx_, p_.top, p_.area, &tw);
     if (o_.dead_load) {
-      const double v = std::clamp(platen_.update(target_begin * p_.area, s * p_.area, o_.alpha), -vmax_, vmax_);
+      const double v =
+          std::clamp(platen_.update(target_begin * p_.area, s * p_.area, tw.stiffness, o_.alpha), -vmax_, vmax_);
       const double vel[3] = {v * tw.normal[0], v * tw.normal[1], v * tw.normal[2]};
       ctx_.check(ctx_.api->set_wall_velocity(ctx_.h, p_.top, vel), "platen velocity");
     } else {
       ctx_.check(ctx_.api->get_wall(ctx_.h, p_.bottom, &bw), "get_wall");
       const double set = pi_.update(s, target_begin, tw.stiffness, s * p_.area, p_.h0 - platen_gap(tw, bw));
-      ctx_.check(ctx_.api->set_wall_servo(ctx_.h, p_.top, std::max(set, 1e-9 * o_.stress), p_.area, o_.relaxation, vmax_),
-                 "servo");
+      ctx_.check(
+          ctx_.api->set_wall_servo(ctx_.h, p_.top, std::max(set, 1e-9 * o_.stress), p_.area, o_.relaxation, vmax_),
+          "servo");
     }
     ctx_.run_steps(1);
+    if (!fine_) platen_mass_coarse_ = platen_.mass();
   }
   void finish() override {
     const double zero[3] = {0, 0, 0};
@@ -146,6 +157,7 @@ class Dynamic final : public Stepper {
   creepdem::servo::IntegralServo pi_;
   creepdem::platen::DeadLoad platen_;
   double factor_ = 1, vmax_ = 1, mass_fine_ = 1, mass_coarse_ = 1, platen_mass_coarse_ = 0;
+  bool fine_ = true;
 };
 
 }  // namespace creepdem::loading
