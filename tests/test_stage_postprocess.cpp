@@ -27,7 +27,8 @@ struct Burgers {
     const double tau = eta2 / E2, s = std::min(t, tr);
     // int_0^s J(t - u) du with J = 1/E1 + x/eta1 + (1 - e^{-x/tau})/E2, x = t - u in [t - s, t].
     const double lo = t - s;
-    const double I = s / E1 + (t * t - lo * lo) / (2 * eta1) + (s - tau * (std::exp(-lo / tau) - std::exp(-t / tau))) / E2;
+    const double I =
+        s / E1 + (t * t - lo * lo) / (2 * eta1) + (s - tau * (std::exp(-lo / tau) - std::exp(-t / tau))) / E2;
     return sigma / tr * I;
   }
 };

@@ -5,26 +5,31 @@
 // Porosity is that of the whole specimen before air voids: 1 - (clump union volumes + sphere volumes) / box
 // volume, with sphere volumes counted whole (overlaps counted twice, as PFC does). Since the walls stay put,
 // the porosity is set by the sphere sizes: diameters are drawn uniform in L (1 +- size_spread) until the
-// solid volume reaches (1 - porosity) V_box. The default 0.33 lies just below the jamming porosity of this
-// mixture (about 0.35-0.36), so the packing ends slightly compressed and every load-bearing sphere has real
-// contacts (mean overlap about 1% of L) for the contact stages to bond; a target above jamming would relax to
-// a loose heap without contacts and is refused (most spheres would be floats).
+// solid volume reaches (1 - porosity) V_box. The default 0.33 is a little denser than this mixture jams
+// (a gentle growth at quick fidelity jammed at porosity 0.349), so the packing ends slightly compressed and
+// every load-bearing sphere has real contacts (mean overlap 1-2% of the smaller radius) for the contact
+// stages to bond. A target well above jamming would leave most spheres without contacts (floats) and is
+// refused.
 //
-// Method (PFC's radius expansion): every sphere is first inserted at a reduced radius in free space (random
-// positions, no overlap with clumps, walls or other spheres; a sphere that finds no room after `attempts`
-// tries is shrunk further). Then the radii grow, each from its start to its final value with one common
-// growth fraction, in updates that each add growth_increment of the box volume as solid, with
-// frictionless `linear` contacts on every phase pair and the walls and local damping in between. An update
-// waits (chunks of 50 steps) while the packing is still pressed: mean contact overlap above overlap_gate of
-// the smaller radius, unless the packing has come to rest (kinetic energy below kinetic_ratio of the stored
-// energy, past jamming) or `patience` chunks have passed; it never happens while a contact overlaps by more
-// than overlap_limit of its smaller radius. Growing only as fast as the packing rearranges keeps it from
-// jamming early and from storing energy that later throws clumps about. Then the packing relaxes until the
-// kinetic energy is below kinetic_ratio of the stored elastic energy (at most relax_steps). The clumps are
-// free to move and rotate (they must make way when the mortar spheres are larger than the gaps, as at
-// quick fidelity). For the packing only, the mortar spheres carry a lowered density when they are heavier
-// than the mean clump, so that no body is much slower than the others (numerical, quasi-static: the true
-// mortar density is restored at the end).
+// Method (radius expansion, as PFC's): every sphere is first inserted at initial_radius_fraction of its
+// final radius in free space (random positions, no overlap with clumps, walls or other spheres; a sphere
+// that finds no room after `attempts` tries is shrunk further), then grows with frictionless `linear`
+// contacts on every phase pair and the walls, local damping and viscous normal damping, in updates 50
+// steps apart:
+//  1. free growth: each sphere grows towards its final radius by at most half its gap to any neighbour plus
+//     overlap_step of the smaller radius of the two (its gap to a wall plus overlap_step of its own radius),
+//     a gentle push that makes the packing rearrange without burying small clump members; until an update
+//     adds less than free_growth_stop of the box volume (the packing has closed up);
+//  2. pressing: all spheres go from there to their final radii in press_updates equal steps, each followed
+//     by up to press_chunks chunks of 50 steps until the packing is at rest (kinetic energy below
+//     kinetic_ratio of the stored elastic energy);
+//  3. relaxation: at most relax_steps more steps, until at rest.
+// The clumps are free to move and rotate (they must make way when the mortar spheres are larger than the
+// gaps, as at quick fidelity). For the packing only, the mortar spheres carry a lowered density when they
+// are heavier than the mean clump, so that no body is much slower than the others (numerical and
+// quasi-static: the true mortar density is restored at the end).
+// Cost: dominated by the engine's pair-list rebuilds (every growth update and whenever a rattling clump
+// has moved half the skin); at quick fidelity in the full box about 9000 steps of 60000 spheres.
 //
 // Floats: a mortar sphere with fewer than min_contacts contacts (walls count) carries no load; it is
 // removed, the remaining mortar spheres grow by a common factor to restore the target porosity, and the
@@ -261,6 +266,7 @@ struct MortarFill {
       v_now = mortar_volume(), ++updates;
       pk.run(chunk);
       if (++chunks % 20 == 0) diagnostics(ctx, pk, "free growth", (v_existing + v_now) / v_box);
+      check_budget("close up");
       ctx.progress(0.1 + 0.3 * v_now / v_mortar_target, "growing mortar spheres");
       if (v_now - v_before < free_stop * v_box) break;
     }

@@ -111,8 +111,10 @@ inline Burgers burgers(const std::vector<double>& t, const std::vector<double>& 
   const double g = 0.5 * (std::sqrt(5.0) - 1.0);
   double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo), f1 = sse_at(x1), f2 = sse_at(x2);
   for (int it = 0; it < 100 && hi - lo > 1e-10; ++it) {
-    if (f1 < f2) hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo), f1 = sse_at(x1);
-    else lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo), f2 = sse_at(x2);
+    if (f1 < f2)
+      hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo), f1 = sse_at(x1);
+    else
+      lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo), f2 = sse_at(x2);
   }
   const double ltau = f1 < f2 ? x1 : x2;
   best.sse = sse_at(ltau);

@@ -102,7 +102,8 @@ double harmonic(double a, double b) { return 2 * a * b / (a + b); }
 struct Weibull {
   static constexpr const char* name = "weibull";
   static constexpr const char* version = "1.0.0";
-  static constexpr const char* summary = "Weibull-distributed (Eq. 3) aggregate stiffness or mortar viscoelastic parameters";
+  static constexpr const char* summary =
+      "Weibull-distributed (Eq. 3) aggregate stiffness or mortar viscoelastic parameters";
   static constexpr const char* reads = "contacts";
   static constexpr const char* writes = "heterogeneity";
   static constexpr creepdem_param_spec params[] = {
@@ -214,8 +215,9 @@ struct Weibull {
         double r = u;
         if (c.rule != kTimesU) {
           if (!eq2.known)
-            throw StageError("weibull: aggregate-mortar contacts need the blackboard 'contact_macro' "
-                             "(written by contact_assignment) to re-derive Eq. 2");
+            throw StageError(
+                "weibull: aggregate-mortar contacts need the blackboard 'contact_macro' "
+                "(written by contact_assignment) to re-derive Eq. 2");
           r = eq2.ratio(c.rule, u, tagg);
         }
         values[size_t(c.index)] *= r;
@@ -242,8 +244,8 @@ struct Weibull {
     ctx.set_result("weibull_contacts_modified", double(pending.size()));
     ctx.set_result("weibull_max_stiffness_ratio", max_k_ratio);
     ctx.set_array("heterogeneity", {m, mean, cv, max_k_ratio});
-    ctx.log("weibull: " + std::to_string(pending.size()) + " " + target + " contacts heterogeneous, m = " +
-            std::to_string(m));
+    ctx.log("weibull: " + std::to_string(pending.size()) + " " + target +
+            " contacts heterogeneous, m = " + std::to_string(m));
   }
 };
 
