@@ -28,6 +28,7 @@ void register_commands(CLI::App& app, Common& common, std::vector<std::function<
       {"report", &add_report_command},
       {"plugins", &add_plugins_command},
       {"bench", &add_bench_command},
+      {"diagnose", &add_diagnose_command},
       {"demo", &add_demo_command},
   };
   for (const auto& [name, add] : table) {

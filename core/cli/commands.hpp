@@ -26,5 +26,6 @@ std::function<int()> add_demo_command(CLI::App& app, const Common& common);
 std::function<int()> add_run_command(CLI::App& app, const Common& common);
 std::function<int()> add_validate_command(CLI::App& app, const Common& common);
 std::function<int()> add_report_command(CLI::App& app, const Common& common);
+std::function<int()> add_diagnose_command(CLI::App& app, const Common& common);
 
 }  // namespace creepdem::cli
