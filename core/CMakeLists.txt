@@ -31,3 +31,16 @@ if(MPI_C_FOUND)
 else()
   message(STATUS "creepdem: MPI not found, sweeps run on one rank")
 endif()
+
+# CHOLMOD (SuiteSparse) for the quasi-static solver's sparse factorisation: supernodal, several times faster
+# than Eigen's simplicial LDL^T on a specimen's stiffness matrix. Optional: without it Eigen's is used.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
+find_library(CHOLMOD_LIBRARY cholmod)
+if(CHOLMOD_INCLUDE_DIR AND CHOLMOD_LIBRARY)
+  target_include_directories(creepdem_core PRIVATE ${CHOLMOD_INCLUDE_DIR})
+  target_link_libraries(creepdem_core PUBLIC ${CHOLMOD_LIBRARY})
+  set_source_files_properties(src/quasi_static.cpp PROPERTIES COMPILE_DEFINITIONS "CREEPDEM_WITH_CHOLMOD=1")
+  message(STATUS "creepdem: CHOLMOD found (${CHOLMOD_LIBRARY}), used by the quasi-static solver")
+else()
+  message(STATUS "creepdem: CHOLMOD not found, the quasi-static solver uses Eigen's SimplicialLDLT")
+endif()

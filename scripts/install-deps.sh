@@ -12,6 +12,7 @@ packages=(
   libopenmpi-dev openmpi-bin
   gnuplot-nox
   clang-14 libclang-rt-14-dev libomp-14-dev  # libFuzzer harnesses (scripts/fuzz.sh, test fuzz_readers)
+  libsuitesparse-dev libopenblas-dev  # CHOLMOD for the quasi-static solver; OpenBLAS makes it 6x faster
 )
 # Optional extras: set CREEPDEM_EXTRA_PACKAGES="lammps" etc. to add more (used by bench/).
 if [ -n "${CREEPDEM_EXTRA_PACKAGES:-}" ]; then

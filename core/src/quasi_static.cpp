@@ -3,8 +3,13 @@
 #include <fmt/format.h>
 
 #include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCholesky>
+#ifdef CREEPDEM_WITH_CHOLMOD
+#include <Eigen/CholmodSupport>
+#endif
 #include <Eigen/Sparse>
 #include <cmath>
+#include <algorithm>
 
 namespace creepdem {
 
@@ -32,7 +37,95 @@ struct Linearised {
 };
 }  // namespace
 
+#ifdef CREEPDEM_WITH_CHOLMOD
+struct QuasiStaticSolver::Factor : Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> {};
+#else
+struct QuasiStaticSolver::Factor : Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> {};
+#endif
+void QuasiStaticSolver::FactorDeleter::operator()(Factor* f) const { delete f; }
+
 QuasiStaticSolver::QuasiStaticSolver(World& world, QuasiStaticOptions options) : w_(world), opt_(options) {}
+
+// K q = f. Sparse LDL^T when it fits: the packing's rattlers and loosely held clumps give K eigenvalues
+// down at the regularisation (1e-10 of the contacts'), where plain conjugate gradients stall (seen: residual
+// 0.44 after 20000 iterations on the quick creep_validation specimen) while a factorisation does not care.
+// K hardly changes from step to step (the Burger's elements' effective stiffness over dt is fixed for a fixed
+// dt; only the geometry and the contact set drift), so the factor of an earlier K is kept and used as the
+// preconditioner of conjugate gradients on the current one: a few iterations instead of a factorisation
+// (0.17 s for 11,000 unknowns here). When they do not converge within refactor_iterations, K is factorised
+// anew.
+void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt, int pass,
+                              Eigen::VectorXd& q, QuasiStaticStats& stats) {
+  const auto fail = [&](const std::string& how) {
+    throw Error(fmt::format("quasi-static step at t = {:.6g} s: the equilibrium solve failed ({}); is part of the "
+                            "specimen unsupported?",
+                            w_.time, how));
+  };
+  const double fnorm = f.norm();
+  if (fnorm == 0) {
+    q = Eigen::VectorXd::Zero(K.rows());
+    stats.cg_error = 0;
+    return;
+  }
+  if (K.rows() <= opt_.direct_max_dofs) {
+    stats.direct = true;
+    // Preconditioned conjugate gradients with the kept factor.
+    const auto pcg = [&](int max_it) {
+      q = factor_->solve(f);
+      Eigen::VectorXd r = f - K * q, z = factor_->solve(r), p = z, Ap;
+      double rz = r.dot(z);
+      int it = 0;
+      for (; it < max_it && r.norm() > opt_.cg_tolerance * fnorm; ++it) {
+        Ap = K * p;
+        const double alpha = rz / p.dot(Ap);
+        q += alpha * p;
+        r -= alpha * Ap;
+        z = factor_->solve(r);
+        const double rz_next = r.dot(z);
+        p = z + (rz_next / rz) * p;
+        rz = rz_next;
+      }
+      stats.cg_iterations += it;
+      stats.cg_error = r.norm() / fnorm;
+      return q.allFinite() && stats.cg_error <= opt_.cg_tolerance;
+    };
+    // The kept factor is of a first pass (all contacts). A later pass differs from it by the contacts just
+    // released, which takes conjugate gradients more iterations but still far less than a factorisation.
+    if (factor_ && factor_rows_ == K.rows() && pcg(pass == 0 ? opt_.refactor_iterations : 8 * opt_.refactor_iterations))
+      return;
+    // Same sparsity pattern as the kept factor: only the numeric factorisation is redone.
+    const bool same_pattern =
+        factor_ && factor_rows_ == K.rows() && pattern_outer_.size() == size_t(K.outerSize() + 1) &&
+        pattern_inner_.size() == size_t(K.nonZeros()) &&
+        std::equal(pattern_outer_.begin(), pattern_outer_.end(), K.outerIndexPtr()) &&
+        std::equal(pattern_inner_.begin(), pattern_inner_.end(), K.innerIndexPtr());
+    if (!same_pattern) {
+      factor_.reset(new Factor());
+      factor_->analyzePattern(K);
+      pattern_outer_.assign(K.outerIndexPtr(), K.outerIndexPtr() + K.outerSize() + 1);
+      pattern_inner_.assign(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
+    }
+    factor_->factorize(K);
+    factor_rows_ = K.rows();
+    ++stats.factorisations;
+    if (factor_->info() != Eigen::Success) {
+      factor_.reset();
+      fail("the sparse factorisation failed");
+    }
+    if (!pcg(10)) fail(fmt::format("direct solve, relative residual {:.3g}", stats.cg_error));
+    return;
+  }
+  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
+  cg.setTolerance(opt_.cg_tolerance);
+  cg.setMaxIterations(opt_.cg_max_iterations);
+  cg.compute(K);
+  if (last_solution_.size() == K.rows()) q = cg.solveWithGuess(f, last_solution_ * (dt / last_dt_));
+  else q = cg.solve(f);
+  stats.cg_iterations += int(cg.iterations());
+  stats.cg_error = cg.error();
+  if (cg.info() != Eigen::Success && cg.error() > 1e3 * opt_.cg_tolerance)
+    fail(fmt::format("{} conjugate-gradient iterations, relative residual {:.3g}", cg.iterations(), cg.error()));
+}
 
 QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>& loads) {
   if (!(dt > 0)) throw Error(fmt::format("quasi-static step: dt = {} must be > 0", dt));
@@ -68,7 +161,7 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
   // Linearise every active contact by probing its contact law on a copy of its history.
   const size_t np = C.size();
   std::vector<Linearised> lin(np);
-  std::vector<uint8_t> use(np, 0);
+  std::vector<uint8_t> use(np, 0), lin_valid(np, 0);
   const int H = C.history_stride;
   const Vec3 L = w.box.length();
   std::vector<double> scratch(H);
@@ -114,6 +207,7 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
     // Normal: F_i = -(an + bn dun) n with dun = -(n . dd), so the normal part of Kc is bn n n^T.
     li.kc = li.bn * n * n.transpose() + bs * (Mat3::Identity() - n * n.transpose());
     use[k] = 1;
+    lin_valid[k] = 1;
   }
 
   QuasiStaticStats stats;
@@ -126,12 +220,16 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
     auto add_block = [&](int ra, int ca, const Eigen::MatrixXd& b) {
       for (int r = 0; r < b.rows(); ++r)
         for (int c = 0; c < b.cols(); ++c)
-          if (b(r, c) != 0) trip.emplace_back(ra + r, ca + c, b(r, c));
+          trip.emplace_back(ra + r, ca + c, b(r, c));
     };
+    // Every linearised contact enters K, a released one with zero weight, so that K keeps one sparsity
+    // pattern through the active-set passes and from step to step: the factorisation's ordering and symbolic
+    // analysis are then done once (see solve).
     size_t in_use = 0;
     for (size_t k = 0; k < np; ++k) {
-      if (!use[k]) continue;
-      ++in_use;
+      if (!lin_valid[k]) continue;
+      const double weight = use[k] ? 1.0 : 0.0;
+      in_use += use[k];
       const int32_t i = C.i[k], j = C.j[k];
       const Vec3& n = C.normal[k];
       const double half = 0.5 * C.overlap[k];
@@ -157,25 +255,26 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
         if (wj < 0) known = w.walls[wall].velocity * dt;
       }
       (void)L;
-      const Vec3 f0 = li.f0 + li.kc * known;
+      const Mat3 kc = weight * li.kc;
+      const Vec3 f0 = weight * (li.f0 + li.kc * known);
       if (bi >= 0) {
-        add_block(6 * bi, 6 * bi, gi.transpose() * li.kc * gi);
+        add_block(6 * bi, 6 * bi, gi.transpose() * kc * gi);
         f.segment<6>(6 * bi) += gi.transpose() * f0;
       }
       if (bj >= 0) {
-        add_block(6 * bj, 6 * bj, gj.transpose() * li.kc * gj);
+        add_block(6 * bj, 6 * bj, gj.transpose() * kc * gj);
         f.segment<6>(6 * bj) -= gj.transpose() * f0;
         if (bi >= 0) {
-          const Eigen::Matrix<double, 6, 6> kij = -(gi.transpose() * li.kc * gj);
+          const Eigen::Matrix<double, 6, 6> kij = -(gi.transpose() * kc * gj);
           add_block(6 * bi, 6 * bj, kij);
           add_block(6 * bj, 6 * bi, kij.transpose());
         }
       }
       if (wj >= 0) {
-        add_block(wj, wj, Eigen::Matrix<double, 1, 1>(gw.transpose() * li.kc * gw));
+        add_block(wj, wj, Eigen::Matrix<double, 1, 1>(gw.transpose() * kc * gw));
         f[wj] -= gw.dot(f0);
         if (bi >= 0) {
-          const Eigen::Matrix<double, 6, 1> kiw = -(gi.transpose() * li.kc * gw);
+          const Eigen::Matrix<double, 6, 1> kiw = -(gi.transpose() * kc * gw);
           add_block(6 * bi, wj, kiw);
           add_block(wj, 6 * bi, kiw.transpose());
         }
@@ -210,21 +309,12 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
     R.setFromTriplets(reg.begin(), reg.end());
     K += R;
 
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
-    cg.setTolerance(opt_.cg_tolerance);
-    cg.setMaxIterations(opt_.cg_max_iterations);
-    cg.compute(K);
-    if (last_solution_.size() == ndof) q = cg.solveWithGuess(f, last_solution_ * (dt / last_dt_));
-    else q = cg.solve(f);
-    stats.cg_iterations += int(cg.iterations());
-    stats.cg_error = cg.error();
+    solve(K, f, dt, pass, q, stats);
     stats.contacts = in_use;
     stats.active_set_passes = pass + 1;
-    if (cg.info() != Eigen::Success && cg.error() > 1e3 * opt_.cg_tolerance)
-      throw Error(fmt::format("quasi-static step at t = {:.6g} s: the equilibrium solve did not converge "
-                              "({} iterations, relative residual {:.3g}); is part of the specimen unsupported?",
-                              w.time, cg.iterations(), cg.error()));
     // Active set: an unbonded contact whose predicted normal force is tensile is released, and we re-solve.
+    // (Every step starts from all contacts again; carrying the released set over needs a rule to take
+    // contacts back, and the simple one, "pressed at the predicted motion", made passes cycle.)
     size_t released = 0;
     for (size_t k = 0; k < np; ++k) {
       if (!use[k] || (C.flags[k] & kBonded)) continue;
@@ -250,7 +340,6 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
   }
   last_solution_ = q;
   last_dt_ = dt;
-
   // Commit: move bodies and walls by the solution, with velocities dq/dt, and run the ordinary force loop
   // so every contact law advances its history over dt exactly as in an explicit step.
   for (size_t p = 0; p < P.size(); ++p) {

@@ -343,6 +343,7 @@ int c_quasi_static_step(void* h, double dt, int wall, double stress, double area
   if (!valid_wall(h, wall)) return 1;
   return guarded(h, 1, [&] {
     StageHost& host = H(h);
+    if (c_interrupted(h)) throw Error("interrupted");  // Ctrl-C / SIGTERM between quasi-static steps
     if (!host.quasi_static) host.quasi_static = std::make_unique<QuasiStaticSolver>(host.world);
     const QuasiStaticStats st = host.quasi_static->step(dt, {WallLoad{wall, stress, area}});
     if (stats) stats[0] = st.cg_iterations, stats[1] = st.residual_after, stats[2] = double(st.released);

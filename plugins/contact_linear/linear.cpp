@@ -6,7 +6,8 @@
 // moment a bonded contact was made (a bond starts stress-free); 0 for an ordinary contact. An unbonded
 // contact never pulls: the elastic part is >= 0, and with limit_damping = 1 the total too.
 // Shear: spring on the accumulated tangential displacement, plus gamma_t m_eff v_t, capped at mu |F_n|;
-// on slip the spring is reset to the capped force (Cundall-Strack).
+// on slip the spring is reset to the capped force (Cundall-Strack). bonded_friction = 0 lets a bonded contact
+// carry any shear (a cemented contact; as in burgers).
 #include <creepdem/plugin_helper.hpp>
 
 #include <algorithm>
@@ -14,7 +15,7 @@
 
 namespace {
 
-enum P { kKn, kKs, kMu, kGammaN, kGammaT, kLimitDamping };
+enum P { kKn, kKs, kMu, kGammaN, kGammaT, kLimitDamping, kBondedFriction };
 enum H { kShear = 0, kOverlap0 = 3 };
 
 struct Linear {
@@ -29,6 +30,8 @@ struct Linear {
       creepdem::number_param("gamma_t", "1/s", 0.0, 0.0, 1e12, "shear viscous damping: F = m_eff gamma_t v_t"),
       creepdem::number_param("limit_damping", "1", 1.0, 0.0, 1.0,
                              "1: an unbonded contact's total normal force is never tensile (0: as LAMMPS' default)"),
+      creepdem::number_param("bonded_friction", "1", 1.0, 0.0, 1.0,
+                             "1: bonded contacts slip at friction*|F_n|; 0: bonds never slip"),
   };
   static constexpr creepdem_history_slot history[] = {
       {"shear_displacement", "m", CREEPDEM_HISTORY_TANGENT_VECTOR},
@@ -37,6 +40,7 @@ struct Linear {
 
   static std::string check(const double* p) {
     if (p[kLimitDamping] != 0.0 && p[kLimitDamping] != 1.0) return "limit_damping must be 0 or 1";
+    if (p[kBondedFriction] != 0.0 && p[kBondedFriction] != 1.0) return "bonded_friction must be 0 or 1";
     return {};
   }
   static void stiffness(const double* p, double& kn, double& ks) { kn = p[kKn], ks = p[kKs]; }
@@ -63,7 +67,7 @@ struct Linear {
       f2 += f[d] * f[d];
     }
     const double fmax = p[kMu] * std::abs(fn);
-    if (f2 > fmax * fmax) {
+    if (f2 > fmax * fmax && !(in.bonded && p[kBondedFriction] == 0.0)) {
       const double scale = f2 > 0 ? fmax / std::sqrt(f2) : 0.0;
       for (int d = 0; d < 3; ++d) {
         f[d] *= scale;

@@ -19,6 +19,12 @@
 // for `burgers` (the two mortar pairs), `linear` (every pair) and `platen` (walls); for any other contact plugin,
 // or to change a derived value, give them as "<pair>_params: key=value, ..." (SI), passed to the plugin as is.
 //
+// Bond slip: the bonds start stress-free (F_n = 0), so with PFC's rule (slip at friction |F_n|) every bond
+// would begin with no shear strength at all and the specimen would be a frictionless heap held by normal
+// springs: floppy clumps, which the quasi-static solver cannot equilibrate (clumps rotating by radians per
+// step were measured on the quick creep_validation specimen). The default bond_slip = 0 lets the binder
+// bonds carry shear through their Burger's shear elements, and friction acts on contacts made later.
+//
 // Bonding: bond_current_contacts() marks every particle-particle contact now active as bonded (all three phase
 // pairs: the API has no per-pair bonding; aggregate-aggregate contacts are rare inside the mortar matrix),
 // then reassign_contact_models() re-creates them so each law records its current overlap as the
@@ -52,6 +58,7 @@ constexpr const char* kPairName[kPairCount] = {"mortar_mortar", "aggregate_morta
 struct Inputs {
   micro::BurgersMacro macro;
   double L, nu_m, nu_eq2, E_a, nu_a, mu_mortar, mu_aggregate, wall_factor, mu_wall;
+  double bond_slip;  // the plugins' bonded_friction: 1 bonds slip at friction |F_n|, 0 they never slip
 };
 
 // Parameters this stage knows how to derive for `model` on `pair`; nullopt when it has no rule.
@@ -61,19 +68,24 @@ std::optional<kv::List> derive(const std::string& model, Pair pair, const Inputs
   const micro::BurgersMicro am = micro::aggregate_mortar(in.macro, in.L, in.nu_eq2, in.E_a, in.nu_a);
   if (model == "burgers" && (pair == kMortarMortar || pair == kAggregateMortar)) {
     const micro::BurgersMicro& b = pair == kMortarMortar ? mm : am;
-    return kv::List{{"k_mn", b.k_mn}, {"c_mn", b.c_mn}, {"k_kn", b.k_kn}, {"c_kn", b.c_kn},          {"k_ms", b.k_ms},
-                    {"c_ms", b.c_ms}, {"k_ks", b.k_ks}, {"c_ks", b.c_ks}, {"friction", in.mu_mortar}};
+    return kv::List{{"k_mn", b.k_mn},     {"c_mn", b.c_mn},     {"k_kn", b.k_kn},
+                    {"c_kn", b.c_kn},     {"k_ms", b.k_ms},     {"c_ms", b.c_ms},
+                    {"k_ks", b.k_ks},     {"c_ks", b.c_ks},     {"friction", in.mu_mortar},
+                    {"bonded_friction", in.bond_slip}};
   }
   if (model == "platen" && pair == kWall) model_for_rules = "linear";
   if (model_for_rules == "linear") {
     switch (pair) {
       case kMortarMortar:  // the mortar's instantaneous (Maxwell) springs
-        return kv::List{{"k_n", mm.k_mn}, {"k_s", mm.k_ms}, {"friction", in.mu_mortar}};
+        return kv::List{{"k_n", mm.k_mn}, {"k_s", mm.k_ms}, {"friction", in.mu_mortar},
+                        {"bonded_friction", in.bond_slip}};
       case kAggregateMortar:
-        return kv::List{{"k_n", am.k_mn}, {"k_s", am.k_ms}, {"friction", in.mu_mortar}};
+        return kv::List{{"k_n", am.k_mn}, {"k_s", am.k_ms}, {"friction", in.mu_mortar},
+                        {"bonded_friction", in.bond_slip}};
       case kAggregateAggregate: {
         const micro::LinearMicro e = micro::elastic(in.E_a, in.nu_a, in.L);
-        return kv::List{{"k_n", e.k_n}, {"k_s", e.k_s}, {"friction", in.mu_aggregate}};
+        return kv::List{{"k_n", e.k_n}, {"k_s", e.k_s}, {"friction", in.mu_aggregate},
+                        {"bonded_friction", in.bond_slip}};
       }
       case kWall: {
         const double ks = in.mu_wall > 0 ? in.wall_factor * mm.k_ms : 0.0;
@@ -90,7 +102,7 @@ std::optional<kv::List> derive(const std::string& model, Pair pair, const Inputs
 std::string unit_suffix(const std::string& key) {
   if (key.rfind("k_", 0) == 0) return "_n_per_m";
   if (key.rfind("c_", 0) == 0) return "_n_s_per_m";
-  if (key == "friction" || key == "limit_damping") return "";
+  if (key == "friction" || key == "limit_damping" || key == "bonded_friction") return "";
   if (key.rfind("gamma", 0) == 0) return "_per_s";
   return "_si";
 }
@@ -148,6 +160,9 @@ struct ContactAssignment {
       creepdem::number_param("wall_friction", "1", 0.5, 0.0, 100.0,
                              "platen friction (0: frictionless; the quasi-static solver needs > 0 for now)"),
       creepdem::number_param("bond", "1", 1.0, 0.0, 1.0, "1: bond the current particle contacts"),
+      creepdem::number_param("bond_slip", "1", 0.0, 0.0, 1.0,
+                             "0: bonded contacts carry shear without Coulomb slip (the binder); 1: they slip at "
+                             "friction |F_n| (PFC's Burger's model)"),
       creepdem::text_param("mortar_mortar_model", "burgers", "contact plugin for mortar-mortar contacts"),
       creepdem::text_param("aggregate_mortar_model", "burgers", "contact plugin for aggregate-mortar contacts"),
       creepdem::text_param("aggregate_aggregate_model", "linear", "contact plugin for aggregate-aggregate contacts"),
@@ -170,7 +185,8 @@ struct ContactAssignment {
               ctx.number("friction"),
               ctx.number("aggregate_friction"),
               ctx.number("wall_stiffness_factor"),
-              ctx.number("wall_friction")};
+              ctx.number("wall_friction"),
+              ctx.number("bond_slip")};
 
     int model[kPairCount];
     for (int p = 0; p < kPairCount; ++p) {

@@ -100,7 +100,7 @@ struct Loading {
       creepdem::number_param("seating_fraction", "1", 0.01, 1e-6, 0.5, "seating stress during recovery / stress"),
       creepdem::text_param("integrator", "quasi_static", "quasi_static or dynamic (explicit, mass-scaled)"),
       creepdem::number_param("dt", "s", 0.0, 0.0, 1e5,
-                             "step of the hold and recovery (0: 5 s quasi-static, 0.5 s dynamic)"),
+                             "step of the hold and recovery (0: 30 s quasi-static, 0.5 s dynamic)"),
       creepdem::number_param("ramp_steps", "1", 0, 0, 1e9,
                              "steps per ramp (0: 20 quasi-static; dynamic: ~5 lowest periods of the specimen)"),
       creepdem::number_param("settle_time", "s", 0.0, 0.0, 1e9,
@@ -169,7 +169,7 @@ struct Loading {
     if (!(pl.h0 > 0)) throw StageError("loading: the top platen is not above the bottom one");
 
     // Steps and the stepper.
-    const double dt_hold = ctx.number("dt") > 0 ? ctx.number("dt") : (quasi_static ? 5.0 : 0.5);
+    const double dt_hold = ctx.number("dt") > 0 ? ctx.number("dt") : (quasi_static ? 30.0 : 0.5);
     double period_steps = 0;
     std::unique_ptr<creepdem::loading::Stepper> stepper;
     uint64_t ramp_steps = uint64_t(std::llround(ctx.number("ramp_steps")));

@@ -9,7 +9,7 @@
 namespace creepdem {
 
 struct FaultLimits {
-  double max_overlap_fraction = 0.5;  // overlap / smaller radius beyond which a contact is a fault
+  double max_overlap_fraction = 0.5;  // overlap / mean radius of the pair beyond which a contact is a fault
   double max_kinetic_jump = 1e6;      // kinetic energy growing by this factor between checks is a fault
   double kinetic_floor = 1e-30;       // J: below this the jump test is skipped (a system at rest)
 };

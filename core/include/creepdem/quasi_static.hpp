@@ -7,13 +7,16 @@
 // the contact would carry if nothing moved (the relaxed force) and b its effective stiffness over dt. Both
 // are measured by calling the contact plugin itself on a copy of the contact's history (no plugin needs to
 // know about this solver). The assembled system K dq = f (6 DOF per body: translation and rotation; one per
-// loaded wall) is solved by conjugate gradients. The step is then committed through the ordinary force
+// loaded wall) is solved by a sparse Cholesky factorisation (up to direct_max_dofs unknowns: robust when
+// rattlers and near-free clumps make K badly conditioned) or else by conjugate gradients. The step is then committed through the ordinary force
 // loop (velocities dq/dt over dt), so the plugins' histories advance exactly as in an explicit run.
 // Unbonded contacts that would pull are released (active set) and the step re-solved.
 #pragma once
 #include <creepdem/world.hpp>
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <memory>
 #include <vector>
 
 namespace creepdem {
@@ -28,13 +31,19 @@ struct WallLoad {
 struct QuasiStaticOptions {
   double cg_tolerance = 1e-9;  // relative residual of the conjugate-gradient solve
   int cg_max_iterations = 20000;
+  // Direct (sparse LDL^T) solve up to this many unknowns; conjugate gradients above (memory of the factor).
+  int direct_max_dofs = 300000;
+  // Conjugate-gradient iterations, preconditioned by the factor of an earlier step, before refactorising.
+  int refactor_iterations = 4;
   int active_set_passes = 8;
   double probe = 1e-9;  // m: displacement used to measure each contact's effective stiffness (exact when affine)
 };
 
 struct QuasiStaticStats {
-  int cg_iterations = 0;
-  double cg_error = 0;
+  int cg_iterations = 0;  // 0 with the direct solver
+  double cg_error = 0;    // relative residual of the linear solve (either solver)
+  bool direct = false;
+  int factorisations = 0;  // sparse factorisations this step (0: an earlier factor preconditioned CG)
   int active_set_passes = 0;
   size_t dofs = 0, contacts = 0, released = 0;
   double residual_after = 0;  // max out-of-balance force after the commit, N (geometric nonlinearity, slip)
@@ -47,8 +56,17 @@ class QuasiStaticSolver {
   QuasiStaticStats step(double dt, const std::vector<WallLoad>& loads);
 
  private:
+  void solve(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt, int pass, Eigen::VectorXd& q,
+             QuasiStaticStats& stats);
   World& w_;
   QuasiStaticOptions opt_;
+  struct Factor;                     // the sparse factorisation (CHOLMOD when built with it, else Eigen's)
+  struct FactorDeleter {
+    void operator()(Factor* f) const;
+  };
+  std::unique_ptr<Factor, FactorDeleter> factor_;  // of an earlier step's (or pass's) K
+  Eigen::Index factor_rows_ = 0;
+  std::vector<int> pattern_outer_, pattern_inner_;  // K's sparsity pattern the factor was analysed for
   Eigen::VectorXd last_solution_;  // warm start: creep increments change slowly from step to step
   double last_dt_ = 1;
 };
