@@ -3,7 +3,8 @@
 // The two spheres are held (particles.fixed) and moved by hand each step (positions, velocities, spins),
 // so the contact sees exactly the prescribed motion: first a normal overlap and a shear displacement
 // (load), then a rigid-body rotation of the pair (v = w x r about the pair's centre, omega = w) through
-// 90 degrees. The relative velocity at the contact is then zero; the forces must keep their magnitudes,
+// 90 degrees. The relative velocity at the contact is then zero; the forces must keep their magnitudes
+// and the shear force must turn with the pair (also about an axis with a part along the normal: twist),
 // compared with a twin pair held still for the same time (the burgers law relaxes a little meanwhile).
 #define BOOST_TEST_MODULE contact_objectivity
 #include <boost/test/unit_test.hpp>
@@ -127,9 +128,9 @@ BOOST_AUTO_TEST_CASE(rigid_rotation_keeps_force_magnitudes) {
       const double turned = std::acos(std::clamp(p.w.pairs.fs[p.k].normalized().dot(fs0.normalized()), -1.0, 1.0));
       BOOST_TEST(worst_n < 1e-2);
       BOOST_TEST(worst_s < 1e-2);
-      if (axis == Vec3(0, 1, 0)) {  // no twist: the shear force turns with the pair
-        BOOST_TEST((p.w.pairs.fs[p.k] - R * fs0).norm() < 1e-2 * fs_ref.back());
-      }
+      // The shear force turns with the pair, also about an axis with a twist part (spin about the normal
+      // turns the stored shear, forces.cpp); the still twin's magnitude, since burgers relaxes meanwhile.
+      BOOST_TEST((p.w.pairs.fs[p.k] - R * fs0 * (fs_ref.back() / fs0.norm())).norm() < 1e-3 * fs_ref.back());
       std::printf("%s, axis (%.2f %.2f %.2f): max rel diff to the still twin |F_n| %.1e, |F_s| %.1e over 90 deg; "
                   "F_s turned %.2f deg, direction error vs R F_s0 %.1e\n",
                   law.name, axis[0], axis[1], axis[2], worst_n, worst_s, turned * 180 / M_PI,

@@ -231,7 +231,23 @@ struct PairKernel {
         m.info->contact->init_history(m.params(a.param_set), &g.input[c], h);
         flags[k] |= kActive;
       }
-      for (int off : models[model[k]].tangent_slots) rotate_into_plane(h + off, g.normal[c]);
+      const auto& slots = models[model[k]].tangent_slots;
+      if (slots.empty()) continue;
+      // Twist: the bodies' mean spin about the normal turns the stored shear with them over the step
+      // (projection into the plane alone misses rotation about the normal itself).
+      const int32_t i = pi[k], j = pj[k];
+      const V3 n = g.normal[c];
+      V3 spin = load(w + 3 * size_t(i));
+      if (j >= 0) spin = spin + load(w + 3 * size_t(j));
+      const double twist = 0.5 * dot(spin, n) * dt;
+      const double ct = std::cos(twist), st = std::sin(twist);
+      for (int off : slots) {
+        rotate_into_plane(h + off, n);
+        if (twist != 0) {
+          const V3 v = load(h + off);
+          store(h + off, ct * v + st * cross(n, v));
+        }
+      }
     }
   }
 
