@@ -340,6 +340,22 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
   }
   last_solution_ = q;
   last_dt_ = dt;
+  // A body held by next to nothing (a rattler, a clump on one or two contacts) sits in a soft mode of K and
+  // can be given a large motion by a small out-of-balance force; moving it through its neighbours in one
+  // step would bury contacts the step never saw (they are detected at the start of the next). Such motion is
+  // not creep (a well-held body moves ~1e-4 of a radius per step here), so each body's step is capped at
+  // max_step_fraction of the mean radius in translation and as many radians in rotation.
+  double mean_radius = 0;
+  for (size_t p = 0; p < P.size(); ++p) mean_radius += P.radius[p];
+  mean_radius = P.size() ? mean_radius / double(P.size()) : 0.0;
+  const auto cap = [&](Eigen::Ref<Eigen::VectorXd> qb) {
+    const double u = qb.head<3>().norm(), r = qb.tail<3>().norm();
+    const double s = std::min({1.0, u > 0 ? opt_.max_step_fraction * mean_radius / u : 1.0,
+                               r > 0 ? opt_.max_step_fraction / r : 1.0});
+    if (s < 1.0) qb *= s, ++stats.capped;
+  };
+  for (int b = 0; b < nb; ++b) cap(q.segment(6 * b, 6));
+
   // Commit: move bodies and walls by the solution, with velocities dq/dt, and run the ordinary force loop
   // so every contact law advances its history over dt exactly as in an explicit step.
   for (size_t p = 0; p < P.size(); ++p) {

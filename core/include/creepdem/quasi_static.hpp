@@ -35,6 +35,8 @@ struct QuasiStaticOptions {
   int direct_max_dofs = 300000;
   // Conjugate-gradient iterations, preconditioned by the factor of an earlier step, before refactorising.
   int refactor_iterations = 4;
+  // Largest step of one body: this fraction of the mean particle radius, and as many radians (soft modes).
+  double max_step_fraction = 0.05;
   int active_set_passes = 8;
   double probe = 1e-9;  // m: displacement used to measure each contact's effective stiffness (exact when affine)
 };
@@ -46,6 +48,7 @@ struct QuasiStaticStats {
   int factorisations = 0;  // sparse factorisations this step (0: an earlier factor preconditioned CG)
   int active_set_passes = 0;
   size_t dofs = 0, contacts = 0, released = 0;
+  size_t capped = 0;  // bodies whose step was capped at max_step_fraction (soft modes: rattlers)
   double residual_after = 0;  // max out-of-balance force after the commit, N (geometric nonlinearity, slip)
 };
 
