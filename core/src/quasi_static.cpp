@@ -46,14 +46,14 @@ void QuasiStaticSolver::FactorDeleter::operator()(Factor* f) const { delete f; }
 
 QuasiStaticSolver::QuasiStaticSolver(World& world, QuasiStaticOptions options) : w_(world), opt_(options) {}
 
-// K q = f. Sparse LDL^T when it fits: the packing's rattlers and loosely held clumps give K eigenvalues
+// K q = f. A sparse Cholesky factorisation when it fits: the packing's rattlers and loosely held clumps give K eigenvalues
 // down at the regularisation (1e-10 of the contacts'), where plain conjugate gradients stall (seen: residual
 // 0.44 after 20000 iterations on the quick creep_validation specimen) while a factorisation does not care.
 // K hardly changes from step to step (the Burger's elements' effective stiffness over dt is fixed for a fixed
 // dt; only the geometry and the contact set drift), so the factor of an earlier K is kept and used as the
 // preconditioner of conjugate gradients on the current one: a few iterations instead of a factorisation
-// (0.17 s for 11,000 unknowns here). When they do not converge within refactor_iterations, K is factorised
-// anew.
+// (11,215 unknowns on the quick specimen: 0.06 s with CHOLMOD and OpenBLAS, 0.36 s with the reference BLAS).
+// When they do not converge within refactor_iterations, K is factorised anew.
 void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt, int pass,
                               Eigen::VectorXd& q, QuasiStaticStats& stats) {
   const auto fail = [&](const std::string& how) {
