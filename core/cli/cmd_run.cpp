@@ -19,7 +19,7 @@ struct RunArgs {
   std::vector<std::string> sets;
   int threads = 0;
   int64_t seed = -1;
-  bool quiet = false, no_snapshots = false, no_report = false;
+  bool quiet = false, no_snapshots = false, no_report = false, resume = false;
   Overrides overrides() const {
     Overrides o;
     if (!fidelity.empty()) o.emplace_back("settings.fidelity", fidelity);
@@ -53,6 +53,9 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
   sub->add_flag("--quiet", a->quiet, "no progress display");
   sub->add_flag("--no-snapshots", a->no_snapshots, "skip the VTK/HDF5 particle snapshots");
   sub->add_flag("--no-report", a->no_report, "skip the report (make it later with `creepdem report DIR`)");
+  sub->add_flag("--resume", a->resume,
+                "continue an interrupted run from OUT/checkpoint.h5 (written after every stage); finished sweep "
+                "members are never rerun");
   return [a, &common]() { return naming_file(a->pipeline, [&] {
     if (!a->no_report) check_report_sections(a->pipeline);  // a typo in report: fails now, not after the run
     PluginRegistry reg(common.plugin_dirs());
@@ -61,6 +64,7 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
     opt.threads = a->threads;
     opt.quiet = a->quiet;
     opt.snapshots = !a->no_snapshots;
+    opt.resume = a->resume;
     const RunSummary r = run_pipeline_file(a->pipeline, reg, a->overrides(), opt);
     if (ranks::rank() != 0) return 0;
     fmt::print("run finished in {:.1f} s: {}\n", r.wall_s, r.out_dir.string());

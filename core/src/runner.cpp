@@ -1,4 +1,5 @@
 #include <creepdem/atomic_file.hpp>
+#include <creepdem/checkpoint.hpp>
 #include <creepdem/errors.hpp>
 #include <creepdem/json.hpp>
 #include <creepdem/output_hdf5.hpp>
@@ -134,7 +135,20 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
   log(fmt::format("pipeline {} ({}), seed {}, {} C, fidelity {}, {} threads", p.name, p.file.string(), p.seed,
                   p.temperature_c, p.fidelity, threads));
   std::vector<std::pair<std::string, double>> stage_times;
-  for (size_t k = 0; k < p.stages.size(); ++k) {
+  // Checkpoint after every stage; --resume continues after the last stage it holds (checkpoint.hpp).
+  const fs::path checkpoint = out / "checkpoint.h5";
+  const std::string resolved = resolved_yaml(p);
+  size_t first_stage = 0;
+  if (opt.resume && fs::exists(checkpoint)) {
+    const CheckpointMeta m = read_checkpoint(checkpoint, host, resolved);
+    first_stage = m.stages_done;
+    log_text = m.log_text;
+    stage_times = m.stage_times;
+    log(fmt::format("resumed from {} after stage {} of {}", checkpoint.string(), first_stage, p.stages.size()));
+    if (!opt.quiet)
+      fmt::print(stderr, "resuming {} after stage {} of {}\n", out.string(), first_stage, p.stages.size());
+  }
+  for (size_t k = first_stage; k < p.stages.size(); ++k) {
     const auto& st = p.stages[k];
     // Each stage draws from its own stream: adding a stage does not change the others' random numbers.
     host.reseed(p.seed * 1000003ULL + k * 7919ULL + 1);
@@ -154,6 +168,8 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
     stage_times.emplace_back(st.name, seconds_since(ts));
     log(fmt::format("stage {} done in {:.2f} s ({} particles, {} contacts)", st.name, stage_times.back().second,
                     host.world.particles.size(), host.world.active_contacts()));
+    if (opt.checkpoints && k + 1 < p.stages.size())
+      write_checkpoint(checkpoint, host, CheckpointMeta{k + 1, resolved, log_text, stage_times});
   }
   const double wall = seconds_since(t0);
 
@@ -192,6 +208,8 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
   write_text_atomic((out / "resolved.yaml").string(), resolved_yaml(p));
   log(fmt::format("done in {:.2f} s", seconds_since(t0)));
   write_text_atomic((out / "log.txt").string(), log_text);
+  std::error_code ec;
+  fs::remove(checkpoint, ec);  // the results are complete: nothing left to resume
   return result;
 }
 

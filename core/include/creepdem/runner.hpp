@@ -14,6 +14,8 @@ struct RunOptions {
   bool quiet = false;             // no progress display
   bool snapshots = true;          // VTK/HDF5 snapshots at the end of the run
   bool report = true;             // write the report (when the report generator is available)
+  bool checkpoints = true;        // write <out>/checkpoint.h5 after every stage (removed when the run ends)
+  bool resume = false;            // continue from <out>/checkpoint.h5 when there is one
 };
 
 struct RunSummary {

@@ -210,6 +210,7 @@ class World {
   void integrate_clump_rotations(double half_dt, bool drift);
   void accumulate_clump_forces();
   friend struct WorldTestAccess;
+  friend struct CheckpointAccess;  // checkpoint.cpp: the private rebuild state, for a bit-identical resume
   friend class QuasiStaticSolver;
 };
 

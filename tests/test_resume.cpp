@@ -1,0 +1,113 @@
+// Interrupted runs resume: a small real specimen pipeline (gradation, clumps, mortar_fill, contact_assignment,
+// loading, postprocess) is run once uninterrupted, then killed (SIGKILL, SIGTERM) at random moments and
+// continued with --resume until it finishes; curves.csv and every result in summary.json (timings aside)
+// must be identical to the uninterrupted run.
+#define BOOST_TEST_MODULE resume
+#include <boost/test/unit_test.hpp>
+#include <nlohmann/json.hpp>
+#include <signal.h>
+#include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <thread>
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+const fs::path kDir = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / "resume";
+
+const char* kPipeline = R"(name: resume_small
+settings: {seed: 5, temperature_c: 40}
+stages:
+  - plugin: gradation
+    params: {sieves: "2.36:100,1.18:99,0.075:16.9", lx: 10 mm, ly: 10 mm, lz: 10 mm, mortar_diameter: 2.5 mm}
+  - plugin: clumps
+  - plugin: mortar_fill
+    params: {float_passes: 1, min_contacts: 0, relax_steps: 200, press_updates: 2, press_chunks: 2}
+  - plugin: contact_assignment
+  - plugin: loading
+    params: {stress: 0.6 MPa, duration: 3 h, ramp_time: 10 s, dt: 10 s}
+  - plugin: postprocess
+)";
+
+// Starts `creepdem run` with `extra` arguments; returns the child's pid.
+pid_t start(const fs::path& out, bool resume) {
+  const std::string exe = CREEPDEM_BINARY_DIR "/bin/creepdem";
+  const std::string pipeline = (kDir / "p.yaml").string(), out_s = out.string();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    dup2(devnull, 1), dup2(devnull, 2);
+    std::vector<const char*> argv{exe.c_str(), "run", pipeline.c_str(), "--out", out_s.c_str(), "--quiet",
+                                  "--no-snapshots", "--no-report", "--threads", "1"};
+    if (resume) argv.push_back("--resume");
+    argv.push_back(nullptr);
+    execv(exe.c_str(), const_cast<char* const*>(argv.data()));
+    _exit(127);
+  }
+  return pid;
+}
+int wait_for(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+// summary.json's results without the timings (which differ between any two runs).
+std::string results_of(const fs::path& out) {
+  auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  auto r = j["results"];
+  for (auto it = r.begin(); it != r.end();)
+    it = (it.key().find("wall") != std::string::npos || it.key().find("seconds") != std::string::npos ||
+          it.key().find("_time_s") != std::string::npos)
+             ? r.erase(it)
+             : std::next(it);
+  return r.dump(1);
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(killed_runs_resume_to_identical_results) {
+  fs::remove_all(kDir);
+  fs::create_directories(kDir);
+  std::ofstream(kDir / "p.yaml") << kPipeline;
+  const auto t0 = std::chrono::steady_clock::now();
+  BOOST_REQUIRE_EQUAL(wait_for(start(kDir / "reference", false)), 0);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  BOOST_TEST_MESSAGE("uninterrupted run: " << wall << " s");
+  BOOST_TEST(!fs::exists(kDir / "reference" / "checkpoint.h5"));  // removed once the run is complete
+  const std::string curves = slurp(kDir / "reference" / "curves.csv"), results = results_of(kDir / "reference");
+  BOOST_REQUIRE(curves.size() > 200u);
+
+  std::mt19937 rng(20261212);
+  const int signals[] = {SIGKILL, SIGTERM, SIGKILL};
+  int resumed_from_checkpoint = 0;
+  for (int trial = 0; trial < 3; ++trial) {
+    const fs::path out = kDir / ("killed" + std::to_string(trial));
+    // Kill at a random moment of the run, then resume (killing again is fine: each resume continues).
+    const pid_t pid = start(out, false);
+    const double at = std::uniform_real_distribution<double>(0.1, 0.7)(rng) * wall;
+    std::this_thread::sleep_for(std::chrono::duration<double>(at));
+    kill(pid, signals[trial]);
+    const int rc = wait_for(pid);
+    BOOST_TEST_MESSAGE("trial " << trial << ": signal " << signals[trial] << " after " << at << " s, exit " << rc);
+    resumed_from_checkpoint += fs::exists(out / "checkpoint.h5");
+    if (rc != 0) BOOST_TEST(!fs::exists(out / "summary.json"));  // nothing half-written (rc 0: it had finished)
+    BOOST_REQUIRE_EQUAL(wait_for(start(out, true)), 0);
+    BOOST_TEST(slurp(out / "curves.csv") == curves, "trial " << trial);
+    BOOST_TEST(results_of(out) == results, "trial " << trial);
+    BOOST_TEST(!fs::exists(out / "checkpoint.h5"));
+  }
+  BOOST_TEST(resumed_from_checkpoint >= 1);  // at least one kill landed after a stage had been checkpointed
+}
