@@ -116,6 +116,8 @@ struct Loading {
       creepdem::number_param("energy_ratio_warn", "1", 1e-3, 0.0, 1e9,
                              "dynamic: warn above this kinetic/stored energy"),
       creepdem::number_param("area", "m^2", 0.0, 0.0, 1e6, "loaded area (0: lx ly from the blackboard 'box')"),
+      creepdem::number_param("stress_fault_deviation", "1", 0.25, 1e-6, 1e9,
+                             "stop when the platen stress in the hold is off its target by more than this fraction"),
       creepdem::number_param("output_interval", "s", 30.0, 1e-9, 1e9, "sampling interval of the hold/recovery"),
       creepdem::text_param("curve", "simulated", "curve name in curves.csv"),
   };
@@ -263,6 +265,18 @@ struct Loading {
           const double s = platen_stress(ctx, pl.top, pl.area), sb = platen_stress(ctx, pl.bottom, pl.area);
           const double dev = std::abs(s - target) / stress;
           max_dev = std::max(max_dev, dev), sum_dev2 += dev * dev, ++n_dev;
+          // A platen that cannot hold its target is a numerical fault, not a result: stop with where and why.
+          if (dev > ctx.number("stress_fault_deviation")) {
+            char msg[400];
+            std::snprintf(msg, sizeof msg,
+                          "loading: the top platen cannot hold the target stress: %.4g Pa against %.4g Pa (%.0f%% off, "
+                          "limit stress_fault_deviation = %.0f%%) at t = %.6g s of the hold (step %llu of the phase); "
+                          "the specimen may have failed or the platen control is unstable (try a smaller dt or "
+                          "integrator: quasi_static)",
+                          s, target, 100 * dev, 100 * ctx.number("stress_fault_deviation"),
+                          api->time(h) - t_start, static_cast<unsigned long long>(k));
+            throw StageError(msg);
+          }
           imbalance_max = std::max(imbalance_max, std::abs(s - sb) / stress);
         }
         if (k % every == 0 || k == n) sample(target, in_hold);
