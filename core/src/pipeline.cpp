@@ -129,9 +129,7 @@ void apply_override(const fs::path& file, YAML::Node& root, const std::string& p
   const std::string head = path.substr(0, dot);
   if (dot == std::string::npos || (head != "settings" && head != "stages"))
     throw Error(fmt::format("{}: override '{}': expected settings.<key> or stages.<stage>.<param>", origin, path));
-  if (head == "settings") {
-    if (root["settings"] && !root["settings"].IsMap())
-      throw Error(fmt::format("{}: 'settings' must be a mapping", at(file, root["settings"])));
+  if (head == "settings") {  // (load_pipeline has checked that settings is a mapping)
     root["settings"][path.substr(dot + 1)] = value;
     return;
   }
@@ -194,6 +192,7 @@ Pipeline load_pipeline_checked(const fs::path& file, const PluginRegistry& regis
   if (root["report"]) p.report = root["report"];
 
   // The fidelity level may itself come from an override; apply settings overrides first to learn it.
+  // settings must be a mapping before anything reads or overrides a key in it.
   if (root["settings"] && !root["settings"].IsMap())
     throw Error(fmt::format("{}: 'settings' must be a mapping", at(file, root["settings"])));
   std::string fidelity = root["settings"] && root["settings"]["fidelity"]
@@ -218,8 +217,7 @@ Pipeline load_pipeline_checked(const fs::path& file, const PluginRegistry& regis
     p.overrides.emplace_back(k, v);
   }
 
-  if (YAML::Node s = root["settings"]) {
-    if (!s.IsMap()) throw Error(fmt::format("{}: 'settings' must be a mapping", at(file, s)));
+  if (YAML::Node s = root["settings"]) {  // a mapping: checked before the overrides
     check_keys(file, s, kSettingsKeys, "settings");
     try {
       if (s["seed"]) p.seed = s["seed"].as<uint64_t>();

@@ -8,8 +8,8 @@
 #include <Eigen/CholmodSupport>
 #endif
 #include <Eigen/Sparse>
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 
 namespace creepdem {
 

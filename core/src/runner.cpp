@@ -205,7 +205,7 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
   result.summary = summary_json(p, host, stage_times, wall, threads);
   write_text_atomic((out / "curves.csv").string(), curves_csv(host.curves));
   write_text_atomic((out / "summary.json").string(), result.summary);
-  write_text_atomic((out / "resolved.yaml").string(), resolved_yaml(p));
+  write_text_atomic((out / "resolved.yaml").string(), resolved);
   log(fmt::format("done in {:.2f} s", seconds_since(t0)));
   write_text_atomic((out / "log.txt").string(), log_text);
   std::error_code ec;

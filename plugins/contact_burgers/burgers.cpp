@@ -113,13 +113,6 @@ struct Burgers {
     h[kUPrev] = 0.0;  // a new contact starts unloaded; this step ramps u from 0
   }
 
-  // Largest shear force the contact can carry (written so that friction = inf never makes inf * 0).
-  static double shear_limit(const double* p, bool bonded, double fn) {
-    if (bonded && p[kBondedFriction] == 0.0) return HUGE_VAL;
-    const double load = bonded ? std::abs(fn) : fn;  // fn >= 0 when unbonded
-    return load > 0 ? p[kFriction] * load : 0.0;
-  }
-
   static void compute(const double* p, const creepdem_contact_input& in, double* h, creepdem_contact_output& out) {
     using namespace creepdem::burgers;
     const Element en = normal_element(p), es = shear_element(p);
@@ -152,7 +145,7 @@ struct Burgers {
       f[d] = force(es, s1, sk[d], sd[d]);
       f2 += f[d] * f[d];
     }
-    const double fmax = shear_limit(p, in.bonded != 0, fn);
+    const double fmax = creepdem::burgers::coulomb_limit(p[kFriction], p[kBondedFriction], in.bonded != 0, fn);
     if (f2 > fmax * fmax) {
       const double scale = fmax / std::sqrt(f2);
       for (int d = 0; d < 3; ++d) {

@@ -25,6 +25,15 @@
 
 namespace creepdem::burgers {
 
+// Largest shear force a contact of the Burger's family can carry under Coulomb slip: friction x F_n for an
+// unbonded contact (0 while separated), friction x |F_n| for a bonded one, unbounded for a bond that never
+// slips (bonded_friction = 0). Written so that friction = inf never makes inf * 0.
+inline double coulomb_limit(double friction, double bonded_friction, bool bonded, double fn) {
+  if (bonded && bonded_friction == 0.0) return HUGE_VAL;
+  const double load = bonded ? std::abs(fn) : fn;  // fn >= 0 when unbonded
+  return load > 0 ? friction * load : 0.0;
+}
+
 struct Element {
   double k_m, c_m;  // Maxwell spring (N/m) and dashpot (N s/m)
   double k_k, c_k;  // Kelvin spring (N/m) and dashpot (N s/m)

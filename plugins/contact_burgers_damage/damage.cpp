@@ -141,12 +141,6 @@ struct BurgersDamage {
     h[kDamage] = 0.0, h[kEffectiveForce] = 0.0;
   }
 
-  static double shear_limit(const double* p, bool bonded, double fn) {
-    if (bonded && p[kBondedFriction] == 0.0) return HUGE_VAL;
-    const double load = bonded ? std::abs(fn) : fn;
-    return load > 0 ? p[kFriction] * load : 0.0;
-  }
-
   static void compute(const double* p, const creepdem_contact_input& in, double* h, creepdem_contact_output& out) {
     using namespace creepdem::burgers;
     const Element en = normal_element(p), es = shear_element(p);
@@ -199,7 +193,7 @@ struct BurgersDamage {
     // end-of-step displacement with slope intact * k_eff.
     double f[3], f2 = 0;
     for (int d = 0; d < 3; ++d) f[d] = intact * fe_s[d], f2 += f[d] * f[d];
-    const double fmax = shear_limit(p, in.bonded != 0, fn);
+    const double fmax = creepdem::burgers::coulomb_limit(p[kFriction], p[kBondedFriction], in.bonded != 0, fn);
     if (f2 > fmax * fmax) {
       const double scale = fmax / std::sqrt(f2);
       for (int d = 0; d < 3; ++d) {

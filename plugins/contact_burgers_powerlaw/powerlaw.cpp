@@ -119,13 +119,6 @@ struct BurgersPowerlaw {
     h[kUPrev] = 0.0;  // a new contact starts unloaded; this step ramps u from 0
   }
 
-  // Largest shear force the contact can carry (as in `burgers`).
-  static double shear_limit(const double* p, bool bonded, double fn) {
-    if (bonded && p[kBondedFriction] == 0.0) return HUGE_VAL;
-    const double load = bonded ? std::abs(fn) : fn;
-    return load > 0 ? p[kFriction] * load : 0.0;
-  }
-
   static void compute(const double* p, const creepdem_contact_input& in, double* h, creepdem_contact_output& out) {
     const pl::Body bn = normal_body(p), bs = shear_body(p);
     const StepPair* cached = bn.is_linear() ? &linear_operators(p, bn, bs, in.dt) : nullptr;
@@ -159,7 +152,7 @@ struct BurgersPowerlaw {
       f[d] = creepdem::burgers::force(bs.linear, s[d], st.uk[d], st.ud[d]);
       f2 += f[d] * f[d];
     }
-    const double fmax = shear_limit(p, in.bonded != 0, fn);
+    const double fmax = creepdem::burgers::coulomb_limit(p[kFriction], p[kBondedFriction], in.bonded != 0, fn);
     if (f2 > fmax * fmax) {
       const double scale = fmax / std::sqrt(f2);
       for (int d = 0; d < 3; ++d) {

@@ -132,12 +132,6 @@ struct BurgersViscoplastic {
     h[kUPrev] = 0.0;
   }
 
-  static double shear_limit(const double* p, bool bonded, double fn) {
-    if (bonded && p[kBondedFriction] == 0.0) return HUGE_VAL;
-    const double load = bonded ? std::abs(fn) : fn;
-    return load > 0 ? p[kFriction] * load : 0.0;
-  }
-
   static void compute(const double* p, const creepdem_contact_input& in, double* h, creepdem_contact_output& out) {
     const vp::Body bn = normal_body(p), bs = shear_body(p);
     const Operators& ops = operators(p, bn, bs, in.dt);
@@ -170,7 +164,7 @@ struct BurgersViscoplastic {
       f[d] = vp::force(bs, s[d], st.uk[d], st.ud[d], st.up[d]);
       f2 += f[d] * f[d];
     }
-    const double fmax = shear_limit(p, in.bonded != 0, fn);
+    const double fmax = creepdem::burgers::coulomb_limit(p[kFriction], p[kBondedFriction], in.bonded != 0, fn);
     if (f2 > fmax * fmax) {
       const double scale = fmax / std::sqrt(f2);
       for (int d = 0; d < 3; ++d) {
