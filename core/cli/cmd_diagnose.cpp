@@ -41,10 +41,11 @@ Conditions conditions_of(const Curve& c, const std::string& file) {
   if (!(k.stress_mpa > 0))
     throw Error(fmt::format("{}: curve '{}' never has a positive stress_mpa: no creep test to simulate", file, c.name));
   k.temperature_c = c.temperature_c.front();
-  size_t first_loaded = 0, last_loaded = 0;
+  // Rows at half the load or more; the curve has at least one (its largest stress).
+  size_t first_loaded = c.size(), last_loaded = 0;
   for (size_t i = 0; i < c.size(); ++i)
     if (c.stress_mpa[i] >= 0.5 * k.stress_mpa) {
-      if (!first_loaded && i) first_loaded = i;
+      first_loaded = std::min(first_loaded, i);
       last_loaded = i;
     }
   const double t0 = c.time_s.front();
