@@ -6,8 +6,9 @@
 //    linear network of them creeps with exactly those (the elastic platen contacts only add to 1/E1);
 //  - the same with the dynamic (explicit, mass-scaled) integrator, whose inertia guard stays quiet here;
 //  - unloading and recovery follow Boltzmann superposition of the Burger's curve fitted to the hold.
-// Run sizes: 10 s ramp, 1500 s hold (2.3 retardation times); quasi-static 10 s steps (20 in the ramp, 170 in
-// all); dynamic 0.25 s steps (~6500 with the ramp and the settling start of the hold).
+// Run sizes: 10 s ramp, 1500 s hold (2.3 retardation times); quasi-static adaptive steps of at most 10 s (20 in
+// the ramp), and once fixed 10 s steps (170 in all) against the default adaptive ones; dynamic 0.25 s steps
+// (~6500 with the ramp and the settling start of the hold).
 // The platens have contact_assignment's default friction 0.5 (the quasi-static solver does not converge with the
 // lateral rigid-body modes frictionless platens leave) and the `linear` law (see CreepRun).
 #define BOOST_TEST_MODULE stage_loading
@@ -109,6 +110,38 @@ BOOST_AUTO_TEST_CASE(bonded_block_creeps_with_a_burgers_curve) {
                                       << result(r.host, "quasi_static_cg_iterations_max") << ", residual max "
                                       << result(r.host, "quasi_static_residual_max_n") << " N");
   check_burgers_shape(r);
+}
+
+// Steps set by accuracy (step_tolerance, the default, up to 600 s) against fixed 10 s steps: the same curve
+// within 1% of strain at every sample of the fixed run (the adaptive curve interpolated linearly), in far fewer
+// steps.
+BOOST_AUTO_TEST_CASE(adaptive_steps_give_the_fixed_step_curve_in_fewer_steps) {
+  const CreepRun fixed({{"dt", num(10.0)}, {"step_tolerance", num(0.0)}});
+  const CreepRun adaptive({});
+  const auto& tf = fixed.host.arrays.at("creep_time_s");
+  const auto& ef = fixed.host.arrays.at("creep_strain");
+  const auto& ta = adaptive.host.arrays.at("creep_time_s");
+  const auto& ea = adaptive.host.arrays.at("creep_strain");
+  double worst = 0;
+  size_t compared = 0;
+  for (size_t k = 0; k < tf.size(); ++k) {
+    if (tf[k] <= kRamp + 1e-9) continue;
+    size_t m = 1;
+    while (m + 1 < ta.size() && ta[m] < tf[k]) ++m;
+    const double e = ea[m - 1] + (ea[m] - ea[m - 1]) * (tf[k] - ta[m - 1]) / (ta[m] - ta[m - 1]);
+    worst = std::max(worst, std::abs(e - ef[k]) / ef[k]);
+    ++compared;
+  }
+  const double steps_fixed = result(fixed.host, "quasi_static_steps");
+  const double steps_adaptive = result(adaptive.host, "quasi_static_steps");
+  BOOST_TEST_MESSAGE("adaptive: " << steps_adaptive << " steps against " << steps_fixed << " fixed; worst strain "
+                                  << "difference " << worst << " over " << compared << " samples");
+  BOOST_TEST(compared >= 150u);
+  BOOST_TEST(worst < 0.01);
+  BOOST_TEST(steps_adaptive < 0.5 * steps_fixed);
+  BOOST_TEST(result(adaptive.host, "timestep_adaptive") == 1.0);
+  BOOST_TEST(result(fixed.host, "timestep_adaptive") == 0.0);
+  BOOST_TEST(result(adaptive.host, "servo_max_rel_deviation_hold") < 0.02);
 }
 
 BOOST_AUTO_TEST_CASE(dynamic_mass_scaled_run_agrees_and_its_inertia_is_small) {

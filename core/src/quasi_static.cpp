@@ -91,7 +91,7 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
     };
     // The kept factor is of a first pass (all contacts). A later pass differs from it by the contacts just
     // released, which takes conjugate gradients more iterations but still far less than a factorisation.
-    if (factor_ && factor_rows_ == K.rows() && pcg(pass == 0 ? opt_.refactor_iterations : 8 * opt_.refactor_iterations))
+    if (factor_ && factor_rows_ == K.rows() && pcg(pass == 0 ? opt_.refactor_iterations : 3 * opt_.refactor_iterations))
       return;
     // Same sparsity pattern as the kept factor: only the numeric factorisation is redone.
     const bool same_pattern =
@@ -127,8 +127,63 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
     fail(fmt::format("{} conjugate-gradient iterations, relative residual {:.3g}", cg.iterations(), cg.error()));
 }
 
+// A step is linearised at its start; what the linearisation misses shows after the commit as out-of-balance
+// forces: large rotations of loosely held clumps (a clump turned by theta moves its far members by r theta^2/2
+// beyond the linear prediction, against aggregate contacts of 3e8 N/m), contacts that slip, and soft bodies
+// whose step was capped. Left alone, they accumulate (seen: the platen stress 17% above its target after
+// 600 s on the quick specimen). Each correction is a Newton iteration at the end of the step: the same solve
+// from the committed state over a step of 1e-6 dt, i.e. the instantaneous (elastic) response of every
+// contact, which moves no viscous element measurably and does not advance time.
+// When the corrections do not bring the out-of-balance force below reject_tolerance (an avalanche of contacts
+// opening and closing within one long step), the step is undone and taken as two halves, down to
+// 2^-max_halvings of it.
 QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>& loads) {
   if (!(dt > 0)) throw Error(fmt::format("quasi-static step: dt = {} must be > 0", dt));
+  double load = 0;
+  for (const auto& l : loads) load += std::abs(l.stress * l.area);
+  return step_within(dt, loads, load, 0);
+}
+
+namespace {
+void accumulate(QuasiStaticStats& into, const QuasiStaticStats& more) {
+  into.cg_iterations += more.cg_iterations;
+  into.factorisations += more.factorisations;
+  into.released += more.released;
+  into.closed += more.closed;
+  into.capped += more.capped;
+  into.corrections += more.corrections;
+  into.halvings += more.halvings;
+  into.cg_error = std::max(into.cg_error, more.cg_error);
+  into.residual_after = more.residual_after;
+  into.load_error = more.load_error;
+  into.dofs = more.dofs, into.contacts = more.contacts, into.direct = more.direct;
+  into.active_set_passes = std::max(into.active_set_passes, more.active_set_passes);
+}
+}  // namespace
+
+QuasiStaticStats QuasiStaticSolver::step_within(double dt, const std::vector<WallLoad>& loads, double load,
+                                                int depth) {
+  const bool may_halve = load > 0 && depth < opt_.max_halvings;
+  std::unique_ptr<World> before;
+  if (may_halve) before = std::make_unique<World>(w_);
+  QuasiStaticStats stats = advance(dt, loads, true, load);
+  for (int c = 0; c < opt_.max_corrections && load > 0 && stats.load_error > opt_.residual_tolerance * load; ++c) {
+    QuasiStaticStats more = advance(1e-6 * dt, loads, false, load);
+    more.corrections = 1;
+    accumulate(stats, more);
+  }
+  if (!may_halve || stats.load_error <= opt_.reject_tolerance * load) return stats;
+  w_ = *before;
+  before.reset();
+  QuasiStaticStats halves;
+  halves.halvings = 1;
+  accumulate(halves, step_within(0.5 * dt, loads, load, depth + 1));
+  accumulate(halves, step_within(0.5 * dt, loads, load, depth + 1));
+  return halves;
+}
+
+QuasiStaticStats QuasiStaticSolver::advance(double dt, const std::vector<WallLoad>& loads, bool advance_time,
+                                            double load) {
   World& w = w_;
   auto& P = w.particles;
   auto& C = w.pairs;
@@ -161,27 +216,35 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
   // Linearise every active contact by probing its contact law on a copy of its history.
   const size_t np = C.size();
   std::vector<Linearised> lin(np);
-  std::vector<uint8_t> use(np, 0), lin_valid(np, 0);
+  std::vector<uint8_t> use(np, 0), lin_valid(np, 0), potential(np, 0), flips(np, 0);
+  // Geometry of every linearised pair: the contacts' from the force pass, the near pairs' computed below.
+  std::vector<Vec3> normal(C.normal.begin(), C.normal.end());
+  std::vector<double> overlap(C.overlap.begin(), C.overlap.end());
   const int H = C.history_stride;
   const Vec3 L = w.box.length();
   std::vector<double> scratch(H);
-  for (size_t k = 0; k < np; ++k) {
-    if (!(C.flags[k] & kActive)) continue;
-    const int32_t i = C.i[k], j = C.j[k];
-    const ContactModel& m = w.models[C.model[k]];
-    const double* params = m.params(C.param_set[k]);
-    const Vec3& n = C.normal[k];
+  // What a contact law is told of pair (i, j) (j < 0: a wall) at this overlap and normal.
+  const auto law_input = [&](int32_t i, int32_t j, const Vec3& n, double overlap_now, double step) {
     creepdem_contact_input in{};
-    in.dt = dt;
-    in.overlap = C.overlap[k];
+    in.dt = step;
+    in.overlap = overlap_now;
     for (int d = 0; d < 3; ++d) in.normal[d] = n[d];
     in.radius_i = P.radius[i];
     in.radius_j = j >= 0 ? P.radius[j] : 0.0;
     const double mi = P.clump[i] >= 0 ? w.clumps[P.clump[i]].mass : P.mass[i];
     const double mj = j >= 0 ? (P.clump[j] >= 0 ? w.clumps[P.clump[j]].mass : P.mass[j]) : 0.0;
     in.mass_eff = j >= 0 ? mi * mj / (mi + mj) : mi;
-    in.bonded = (C.flags[k] & kBonded) ? 1 : 0;
     in.phase_pair = j >= 0 ? P.phase[i] * kPhaseCount + P.phase[j] : 100 + P.phase[i];
+    return in;
+  };
+  for (size_t k = 0; k < np; ++k) {
+    if (!(C.flags[k] & kActive)) continue;
+    const int32_t i = C.i[k], j = C.j[k];
+    const ContactModel& m = w.models[C.model[k]];
+    const double* params = m.params(C.param_set[k]);
+    const Vec3& n = C.normal[k];
+    creepdem_contact_input in = law_input(i, j, n, C.overlap[k], dt);
+    in.bonded = (C.flags[k] & kBonded) ? 1 : 0;
     auto probe = [&](double d_overlap, const Vec3& shear) {
       std::copy_n(C.history.data() + k * H, H, scratch.data());
       creepdem_contact_input q = in;
@@ -209,18 +272,68 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
     use[k] = 1;
     lin_valid[k] = 1;
   }
+  // Near pairs (in the neighbour list, not touching): a step that moves two bodies into each other would
+  // otherwise bury a contact it never saw, whose force appears only after the commit (an out-of-balance
+  // force of a fresh contact's stiffness times the overlap, seen as the platen stress drifting off its target).
+  // Each is a potential contact with the normal stiffness a fresh contact has over dt and no shear, so its
+  // force is bn (dun - gap); it enters the active set when the solution closes it.
+  std::vector<double> fresh(H);
+  for (size_t k = 0; k < np; ++k) {
+    if ((C.flags[k] & kActive) || (C.flags[k] & kBonded)) continue;
+    const int32_t i = C.i[k], j = C.j[k];
+    Vec3 n;
+    double ov;
+    if (j >= 0) {
+      Vec3 d = P.pos[j] - P.pos[i];
+      if (w.box.enabled) d += Vec3(C.image[0][k] * L[0], C.image[1][k] * L[1], C.image[2][k] * L[2]);
+      const double dist = d.norm();
+      if (!(dist > 0)) continue;
+      ov = P.radius[i] + P.radius[j] - dist;
+      n = d / dist;
+    } else {
+      const Wall& wl = w.walls[-j - 1];
+      if (!wl.enabled) continue;
+      ov = P.radius[i] - (P.pos[i] - wl.point).dot(wl.normal);
+      n = -wl.normal;
+    }
+    const ContactAssignment& a = j < 0 ? w.wall_assign[P.phase[i]] : w.particle_assign[P.phase[i]][P.phase[j]];
+    if (a.model < 0 || ov > 0) continue;
+    const ContactModel& m = w.models[a.model];
+    const double* params = m.params(a.param_set);
+    creepdem_contact_input in = law_input(i, j, n, opt_.probe, dt);
+    in.overlap_rate = opt_.probe / dt;
+    std::fill(fresh.begin(), fresh.end(), 0.0);
+    m.info->contact->init_history(params, &in, fresh.data());
+    creepdem_contact_output out{};
+    m.info->contact->compute(params, &in, fresh.data(), &out);
+    const double bn = out.normal_force / opt_.probe;
+    if (!(bn > 0) || !std::isfinite(bn)) continue;
+    Linearised& li = lin[k];
+    li.an = bn * ov;  // ov <= 0: the gap
+    li.bn = bn;
+    li.f0 = -li.an * n;
+    li.kc = bn * n * n.transpose();
+    normal[k] = n;
+    overlap[k] = ov;
+    lin_valid[k] = 1;
+    potential[k] = 1;
+  }
 
   QuasiStaticStats stats;
   stats.dofs = size_t(ndof);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(ndof);
+  std::vector<Eigen::Triplet<double>> trip;
+  Eigen::VectorXd diag(ndof);
   for (int pass = 0; pass < opt_.active_set_passes; ++pass) {
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(np * 72);
+    trip.clear();
+    trip.reserve(np * 144 + size_t(ndof));
+    diag.setZero();
     Eigen::VectorXd f = Eigen::VectorXd::Zero(ndof);
-    auto add_block = [&](int ra, int ca, const Eigen::MatrixXd& b) {
-      for (int r = 0; r < b.rows(); ++r)
-        for (int c = 0; c < b.cols(); ++c)
-          trip.emplace_back(ra + r, ca + c, b(r, c));
+    auto add_block = [&](int ra, int ca, const auto& b) {
+      for (int r = 0; r < int(b.rows()); ++r)
+        for (int c = 0; c < int(b.cols()); ++c) trip.emplace_back(ra + r, ca + c, b(r, c));
+      if (ra == ca)
+        for (int r = 0; r < int(b.rows()); ++r) diag[ra + r] += b(r, r);
     };
     // Every linearised contact enters K, a released one with zero weight, so that K keeps one sparsity
     // pattern through the active-set passes and from step to step: the factorisation's ordering and symbolic
@@ -231,8 +344,8 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
       const double weight = use[k] ? 1.0 : 0.0;
       in_use += use[k];
       const int32_t i = C.i[k], j = C.j[k];
-      const Vec3& n = C.normal[k];
-      const double half = 0.5 * C.overlap[k];
+      const Vec3& n = normal[k];
+      const double half = 0.5 * overlap[k];
       const Vec3 contact = P.pos[i] + (P.radius[i] - half) * n;
       const Linearised& li = lin[k];
       // Side i (force F_i acts on it), side j (force -F_i). Displacement d = d_j - d_i.
@@ -258,11 +371,11 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
       const Mat3 kc = weight * li.kc;
       const Vec3 f0 = weight * (li.f0 + li.kc * known);
       if (bi >= 0) {
-        add_block(6 * bi, 6 * bi, gi.transpose() * kc * gi);
+        add_block(6 * bi, 6 * bi, Eigen::Matrix<double, 6, 6>(gi.transpose() * kc * gi));
         f.segment<6>(6 * bi) += gi.transpose() * f0;
       }
       if (bj >= 0) {
-        add_block(6 * bj, 6 * bj, gj.transpose() * kc * gj);
+        add_block(6 * bj, 6 * bj, Eigen::Matrix<double, 6, 6>(gj.transpose() * kc * gj));
         f.segment<6>(6 * bj) -= gj.transpose() * f0;
         if (bi >= 0) {
           const Eigen::Matrix<double, 6, 6> kij = -(gi.transpose() * kc * gj);
@@ -289,38 +402,37 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
     }
     for (size_t l = 0; l < loads.size(); ++l) f[6 * nb + int(l)] += loads[l].stress * loads[l].area;
 
-    Eigen::SparseMatrix<double> K(ndof, ndof);
-    K.setFromTriplets(trip.begin(), trip.end());
     // A body with no stiff direction (a floating sphere; the specimen's free lateral rigid modes on
     // frictionless platens) would make K singular: tie every DOF to its place with a spring many orders
     // softer than the contacts, which changes the answer by that ratio only.
     double mean_t = 0, mean_r = 0;
     int cnt_t = 0, cnt_r = 0;
     for (int d = 0; d < 6 * nb; ++d) {
-      const double v = K.coeff(d, d);
+      const double v = diag[d];
       if (v > 0) (d % 6 < 3 ? (mean_t += v, ++cnt_t) : (mean_r += v, ++cnt_r));
     }
     mean_t = cnt_t ? mean_t / cnt_t : 1.0;
     mean_r = cnt_r ? mean_r / cnt_r : 1.0;
-    std::vector<Eigen::Triplet<double>> reg;
-    for (int d = 0; d < 6 * nb; ++d) reg.emplace_back(d, d, 1e-10 * (d % 6 < 3 ? mean_t : mean_r));
-    for (size_t l = 0; l < loads.size(); ++l) reg.emplace_back(6 * nb + int(l), 6 * nb + int(l), 1e-10 * mean_t);
-    Eigen::SparseMatrix<double> R(ndof, ndof);
-    R.setFromTriplets(reg.begin(), reg.end());
-    K += R;
+    for (int d = 0; d < 6 * nb; ++d) trip.emplace_back(d, d, 1e-10 * (d % 6 < 3 ? mean_t : mean_r));
+    for (size_t l = 0; l < loads.size(); ++l) trip.emplace_back(6 * nb + int(l), 6 * nb + int(l), 1e-10 * mean_t);
+    Eigen::SparseMatrix<double> K(ndof, ndof);
+    K.setFromTriplets(trip.begin(), trip.end());
 
     solve(K, f, dt, pass, q, stats);
     stats.contacts = in_use;
     stats.active_set_passes = pass + 1;
-    // Active set: an unbonded contact whose predicted normal force is tensile is released, and we re-solve.
-    // (Every step starts from all contacts again; carrying the released set over needs a rule to take
-    // contacts back, and the simple one, "pressed at the predicted motion", made passes cycle.)
-    size_t released = 0;
+    // Active set: an unbonded contact whose predicted normal force is tensile is released, one released or a
+    // near pair that the predicted motion presses is taken (back) in, and we re-solve until nothing changes.
+    // Every step starts from the touching contacts. Releasing is not final (a contact released in an early
+    // pass is often pressed again once its neighbours let go; leaving it out gave out-of-balance forces of
+    // its whole load); so that passes cannot cycle, a pair changes its state at most twice per step.
+    size_t released = 0, closed = 0;
+    const double switch_force = opt_.switch_tolerance * load;
     for (size_t k = 0; k < np; ++k) {
-      if (!use[k] || (C.flags[k] & kBonded)) continue;
+      if (!lin_valid[k] || (C.flags[k] & kBonded) || flips[k] >= 2) continue;
       const int32_t i = C.i[k], j = C.j[k];
-      const Vec3& n = C.normal[k];
-      const double half = 0.5 * C.overlap[k];
+      const Vec3& n = normal[k];
+      const double half = 0.5 * overlap[k];
       const Vec3 contact = P.pos[i] + (P.radius[i] - half) * n;
       Vec3 di = Vec3::Zero(), dj = Vec3::Zero();
       if (body_of[i] >= 0) di = point_map(contact - body_centre(i)) * q.segment<6>(6 * body_of[i]);
@@ -333,10 +445,15 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
         dj = wall_dof[wall] >= 0 ? Vec3(w.walls[wall].normal * q[wall_dof[wall]]) : Vec3(w.walls[wall].velocity * dt);
       }
       const double dun = -n.dot(dj - di);
-      if (lin[k].an + lin[k].bn * dun < 0) use[k] = 0, ++released;
+      // A band of +-switch_force around zero: contacts that carry next to nothing either way keep their
+      // state, or they flicker open and shut from step to step and cost a pass each time.
+      const double predicted = lin[k].an + lin[k].bn * dun;
+      if (!use[k] && predicted > switch_force) use[k] = 1, ++closed, ++flips[k];
+      else if (use[k] && predicted < -switch_force) use[k] = 0, ++released, ++flips[k];
     }
     stats.released += released;
-    if (released == 0) break;
+    stats.closed += closed;
+    if (released == 0 && closed == 0) break;
   }
   last_solution_ = q;
   last_dt_ = dt;
@@ -344,14 +461,14 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
   // can be given a large motion by a small out-of-balance force; moving it through its neighbours in one
   // step would bury contacts the step never saw (they are detected at the start of the next). Such motion is
   // not creep (a well-held body moves ~1e-4 of a radius per step here), so each body's step is capped at
-  // max_step_fraction of the mean radius in translation and as many radians in rotation.
+  // max_step_fraction of the mean radius in translation and max_step_rotation radians in rotation.
   double mean_radius = 0;
   for (size_t p = 0; p < P.size(); ++p) mean_radius += P.radius[p];
   mean_radius = P.size() ? mean_radius / double(P.size()) : 0.0;
   const auto cap = [&](Eigen::Ref<Eigen::VectorXd> qb) {
     const double u = qb.head<3>().norm(), r = qb.tail<3>().norm();
     const double s = std::min({1.0, u > 0 ? opt_.max_step_fraction * mean_radius / u : 1.0,
-                               r > 0 ? opt_.max_step_fraction / r : 1.0});
+                               r > 0 ? opt_.max_step_rotation / r : 1.0});
     if (s < 1.0) qb *= s, ++stats.capped;
   };
   for (int b = 0; b < nb; ++b) cap(q.segment(6 * b, 6));
@@ -383,20 +500,24 @@ QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>&
     wl.point += move;
     wl.velocity = move / dt;
   }
-  w.time += dt;
+  if (advance_time) w.time += dt;
   w.compute_forces();
   // Quasi-static: no motion carries over; walls get back their prescribed velocities.
   for (size_t p = 0; p < P.size(); ++p) P.vel[p].setZero(), P.omega[p].setZero();
   for (auto& cl : w.clumps) cl.vel.setZero(), cl.omega.setZero();
   w.sync_clump_members();
   for (size_t k = 0; k < w.walls.size(); ++k) w.walls[k].velocity = wall_dof[k] >= 0 ? Vec3::Zero() : wall_velocity[k];
-  ++w.step_count;
+  if (advance_time) ++w.step_count;
 
   double worst = 0;
   for (size_t p = 0; p < P.size(); ++p)
     if (P.clump[p] < 0 && body_of[p] >= 0) worst = std::max(worst, (P.force[p] + P.mass[p] * w.settings.gravity).norm());
   for (const auto& cl : w.clumps) worst = std::max(worst, (cl.force + cl.mass * w.settings.gravity).norm());
   stats.residual_after = worst;
+  for (const auto& l : loads) {
+    const Wall& wl = w.walls[l.wall];
+    stats.load_error = std::max(stats.load_error, std::abs(-wl.force.dot(wl.normal) - l.stress * l.area));
+  }
   return stats;
 }
 

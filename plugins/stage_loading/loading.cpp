@@ -13,8 +13,9 @@
 //
 // Time integration (`integrator`, steppers.hpp):
 //   quasi_static (default): static equilibrium at the end of every step (the engine's quasi_static_step, the top
-//     platen load-controlled). No inertia and no mass scaling; the step (dt, default 5 s) is limited by
-//     accuracy only. Ramps take ramp_steps steps (default 20).
+//     platen load-controlled). No inertia and no mass scaling; the step is limited by accuracy only: adaptive
+//     in the holds (step_tolerance, up to dt = 600 s by default), or fixed at dt with step_tolerance: 0.
+//     Ramps take ramp_steps steps (default 20).
 //   dynamic: explicit steps with mass scaling, each phase's masses making its step `safety` x the critical step.
 //     Ramps use dt_ramp = ramp_time / ramp_steps (default: ~5 lowest periods of the specimen, so the load goes
 //     on quasi-statically), holds dt (default 0.5 s), the first settle_time (default ramp_time) of a hold still
@@ -100,7 +101,11 @@ struct Loading {
       creepdem::number_param("seating_fraction", "1", 0.01, 1e-6, 0.5, "seating stress during recovery / stress"),
       creepdem::text_param("integrator", "quasi_static", "quasi_static or dynamic (explicit, mass-scaled)"),
       creepdem::number_param("dt", "s", 0.0, 0.0, 1e5,
-                             "step of the hold and recovery (0: 30 s quasi-static, 0.5 s dynamic)"),
+                             "step of the hold and recovery; the largest step when adaptive (0: 600 s adaptive "
+                             "quasi-static, 30 s fixed quasi-static, 0.5 s dynamic)"),
+      creepdem::number_param("step_tolerance", "1", 0.1, 0.0, 1.0,
+                             "quasi-static: largest relative change of the creep rate from one hold step to the "
+                             "next, which sets the adaptive step (0: fixed steps of dt)"),
       creepdem::number_param("ramp_steps", "1", 0, 0, 1e9,
                              "steps per ramp (0: 20 quasi-static; dynamic: ~5 lowest periods of the specimen)"),
       creepdem::number_param("settle_time", "s", 0.0, 0.0, 1e9,
@@ -171,7 +176,9 @@ struct Loading {
     if (!(pl.h0 > 0)) throw StageError("loading: the top platen is not above the bottom one");
 
     // Steps and the stepper.
-    const double dt_hold = ctx.number("dt") > 0 ? ctx.number("dt") : (quasi_static ? 30.0 : 0.5);
+    const double step_tolerance = ctx.number("step_tolerance");
+    const bool adaptive = quasi_static && step_tolerance > 0;
+    const double dt_hold = ctx.number("dt") > 0 ? ctx.number("dt") : (quasi_static ? (adaptive ? 600.0 : 30.0) : 0.5);
     double period_steps = 0;
     std::unique_ptr<creepdem::loading::Stepper> stepper;
     uint64_t ramp_steps = uint64_t(std::llround(ctx.number("ramp_steps")));
@@ -252,6 +259,26 @@ struct Loading {
       ctx.progress(total > 0 ? std::min(1.0, t / total) : 1.0, msg);
     };
 
+    // After a step of a hold: the platen stress against its target, step k of the phase.
+    auto check_hold = [&](double target, uint64_t k) {
+      const double s = platen_stress(ctx, pl.top, pl.area), sb = platen_stress(ctx, pl.bottom, pl.area);
+      const double dev = std::abs(s - target) / stress;
+      max_dev = std::max(max_dev, dev), sum_dev2 += dev * dev, ++n_dev;
+      // A platen that cannot hold its target is a numerical fault, not a result: stop with where and why.
+      if (dev > ctx.number("stress_fault_deviation")) {
+        char msg[400];
+        std::snprintf(msg, sizeof msg,
+                      "loading: the top platen cannot hold the target stress: %.4g Pa against %.4g Pa (%.0f%% off, "
+                      "limit stress_fault_deviation = %.0f%%) at t = %.6g s of the hold (step %llu of the phase); "
+                      "the specimen may have failed or the platen control is unstable (try a smaller dt or "
+                      "integrator: quasi_static)",
+                      s, target, 100 * dev, 100 * ctx.number("stress_fault_deviation"), api->time(h) - t_start,
+                      static_cast<unsigned long long>(k));
+        throw StageError(msg);
+      }
+      imbalance_max = std::max(imbalance_max, std::abs(s - sb) / stress);
+    };
+
     // Runs `duration` seconds at step `dt`, the target following target_of(time since the phase began).
     auto phase = [&](double duration, double dt, bool fine, double interval, bool in_hold, auto target_of) {
       if (duration <= 0) return;
@@ -261,25 +288,46 @@ struct Loading {
       for (uint64_t k = 1; k <= n; ++k) {
         const double target = target_of(double(k) * dt);
         stepper->step(target_of(double(k - 1) * dt), target);
-        if (in_hold) {
-          const double s = platen_stress(ctx, pl.top, pl.area), sb = platen_stress(ctx, pl.bottom, pl.area);
-          const double dev = std::abs(s - target) / stress;
-          max_dev = std::max(max_dev, dev), sum_dev2 += dev * dev, ++n_dev;
-          // A platen that cannot hold its target is a numerical fault, not a result: stop with where and why.
-          if (dev > ctx.number("stress_fault_deviation")) {
-            char msg[400];
-            std::snprintf(msg, sizeof msg,
-                          "loading: the top platen cannot hold the target stress: %.4g Pa against %.4g Pa (%.0f%% off, "
-                          "limit stress_fault_deviation = %.0f%%) at t = %.6g s of the hold (step %llu of the phase); "
-                          "the specimen may have failed or the platen control is unstable (try a smaller dt or "
-                          "integrator: quasi_static)",
-                          s, target, 100 * dev, 100 * ctx.number("stress_fault_deviation"),
-                          api->time(h) - t_start, static_cast<unsigned long long>(k));
-            throw StageError(msg);
-          }
-          imbalance_max = std::max(imbalance_max, std::abs(s - sb) / stress);
-        }
+        if (in_hold) check_hold(target, k);
         if (k % every == 0 || k == n) sample(target, in_hold);
+      }
+    };
+
+    // Quasi-static hold or recovery at a constant target with steps set by accuracy: the contact laws integrate
+    // a step exactly for a displacement that is linear over it, so the error of a step grows with how much the
+    // creep rate bends within it. The step starts at the ramp's and is scaled by step_tolerance / (relative
+    // change of the creep rate over the last step), by at most 1.5x up and 2x down, within [dt_ramp, dt_hold]:
+    // small while the Kelvin elements retard, large once the creep is steady. A sample is written at least every
+    // output_interval, and more often (every step, output_interval / 10 apart at least) while the steps are small.
+    auto adaptive_phase = [&](double duration, double target, bool in_hold) {
+      if (duration <= 0) return;
+      auto strain_now = [&] {
+        creepdem_wall_state tw{}, bw{};
+        ctx.check(api->get_wall(h, pl.top, &tw), "get_wall");
+        ctx.check(api->get_wall(h, pl.bottom, &bw), "get_wall");
+        return (pl.h0 - platen_gap(tw, bw)) / pl.h0;
+      };
+      double dt = dt_ramp, done = 0, since_sample = 0, strain = strain_now(), rate = NAN;
+      for (uint64_t k = 1; done < duration * (1 - 1e-12); ++k) {
+        double step = std::min(dt, duration - done);
+        if (duration - done - step < 0.25 * step) step = duration - done;  // no sliver of a last step
+        stepper->begin_phase(step, false);
+        stepper->step(target, target);
+        done += step, since_sample += step;
+        if (in_hold) check_hold(target, k);
+        const double strain_next = strain_now(), rate_next = (strain_next - strain) / step;
+        double factor = 1.5;
+        if (std::isfinite(rate)) {
+          const double change = std::abs(rate_next - rate) / std::max({std::abs(rate_next), std::abs(rate), 1e-300});
+          factor = std::clamp(step_tolerance / std::max(change, 1e-12), 0.5, 1.5);
+        }
+        strain = strain_next, rate = rate_next;
+        dt = std::clamp(dt * factor, dt_ramp, std::max(dt_ramp, dt_hold));
+        const bool last = done >= duration * (1 - 1e-12);
+        if (last || since_sample >= std::min(out_dt, std::max(step, out_dt / 10)) * (1 - 1e-9)) {
+          sample(target, in_hold);
+          since_sample = 0;
+        }
       }
     };
 
@@ -292,13 +340,15 @@ struct Loading {
                               ? std::min(hold, ctx.number("settle_time") > 0 ? ctx.number("settle_time") : ramp_time)
                               : 0.0;
     phase(settle, dt_ramp, true, ramp_time / 20, true, [&](double) { return stress; });
-    phase(hold - settle, dt_hold, false, out_dt, true, [&](double) { return stress; });
+    if (adaptive) adaptive_phase(hold - settle, stress, true);
+    else phase(hold - settle, dt_hold, false, out_dt, true, [&](double) { return stress; });
     if (recovery > 0) {
       phase(ramp_time, dt_ramp, true, ramp_time / 20, false,
             [&](double t) { return stress + (seating - stress) * std::min(1.0, t / ramp_time); });
       const double settle_r = std::min(recovery, settle);
       phase(settle_r, dt_ramp, true, ramp_time / 20, false, [&](double) { return seating; });
-      phase(recovery - settle_r, dt_hold, false, out_dt, false, [&](double) { return seating; });
+      if (adaptive) adaptive_phase(recovery - settle_r, seating, false);
+      else phase(recovery - settle_r, dt_hold, false, out_dt, false, [&](double) { return seating; });
     }
     stepper->finish();
 
@@ -313,6 +363,7 @@ struct Loading {
     ctx.set_result("specimen_height_initial_m", pl.h0);
     ctx.set_result("timestep_ramp_s", dt_ramp);
     ctx.set_result("timestep_hold_s", dt_hold);
+    ctx.set_result("timestep_adaptive", adaptive ? 1.0 : 0.0);
     ctx.set_result("ramp_steps", double(ramp_steps));
     ctx.set_result("servo_max_rel_deviation_hold", max_dev);
     ctx.set_result("servo_rms_rel_deviation_hold", n_dev ? std::sqrt(sum_dev2 / double(n_dev)) : 0.0);

@@ -34,10 +34,31 @@ struct QuasiStaticOptions {
   // Direct (sparse LDL^T) solve up to this many unknowns; conjugate gradients above (memory of the factor).
   int direct_max_dofs = 300000;
   // Conjugate-gradient iterations, preconditioned by the factor of an earlier step, before refactorising.
-  int refactor_iterations = 4;
-  // Largest step of one body: this fraction of the mean particle radius, and as many radians (soft modes).
+  int refactor_iterations = 12;
+  // Largest step of one body (soft modes): this fraction of the mean particle radius in translation, and
+  // max_step_rotation radians.
   double max_step_fraction = 0.05;
-  int active_set_passes = 8;
+  double max_step_rotation = 0.05;
+  // Equilibrium corrections after a step: while the force on a loaded wall is off its load by more than this
+  // fraction of the total wall load, the step's motion is corrected by an instantaneous (elastic) solve from
+  // the committed state, at most max_corrections times. (The walls, not every body: a rattler held by one
+  // contact has no equilibrium to find, and chasing it would cost every step.)
+  double residual_tolerance = 0.002;
+  int max_corrections = 4;
+  // A step whose wall is still off its load by more than this fraction of it after its corrections is undone
+  // and taken as two halves, at most max_halvings times over.
+  double reject_tolerance = 0.01;
+  int max_halvings = 6;
+  // Solves per step with the unbonded contacts' states updated from the last solution (released when
+  // predicted in tension, taken in when a near pair is predicted to close). 1: a contact's state is the one
+  // it has at the start of the step, and what a change within the step does is left to the corrections. On the
+  // quick creep_validation specimen (3 h, adaptive steps) 1 pass took 16 s and 2 passes 30 s, with end strains
+  // within 0.1% of each other and within 0.4% of 380 fixed 30 s steps at every output time; 3 passes cost
+  // 80 s (the extra passes chase contacts that flicker open and shut).
+  int active_set_passes = 1;
+  // An unbonded contact opens (or a near pair closes) in the active set only when its predicted force is
+  // beyond this fraction of the wall load in tension (compression).
+  double switch_tolerance = 1e-3;
   double probe = 1e-9;  // m: displacement used to measure each contact's effective stiffness (exact when affine)
 };
 
@@ -46,10 +67,20 @@ struct QuasiStaticStats {
   double cg_error = 0;    // relative residual of the linear solve (either solver)
   bool direct = false;
   int factorisations = 0;  // sparse factorisations this step (0: an earlier factor preconditioned CG)
-  int active_set_passes = 0;
+  // Solves per step with the unbonded contacts' states updated from the last solution (released when
+  // predicted in tension, taken in when a near pair is predicted to close). 1: a contact's state is the one
+  // it has at the start of the step, and what a change within the step does is left to the corrections. On the
+  // quick creep_validation specimen (3 h, adaptive steps) 1 pass took 16 s and 2 passes 30 s, with end strains
+  // within 0.1% of each other and within 0.4% of 380 fixed 30 s steps at every output time; 3 passes cost
+  // 80 s (the extra passes chase contacts that flicker open and shut).
+  int active_set_passes = 1;
   size_t dofs = 0, contacts = 0, released = 0;
+  size_t closed = 0;  // near pairs or released contacts the step's motion pressed (taken into the active set)
   size_t capped = 0;  // bodies whose step was capped at max_step_fraction (soft modes: rattlers)
-  double residual_after = 0;  // max out-of-balance force after the commit, N (geometric nonlinearity, slip)
+  int corrections = 0;  // equilibrium corrections after the step (see residual_tolerance)
+  int halvings = 0;     // steps undone and taken as two halves (see reject_tolerance)
+  double residual_after = 0;  // max out-of-balance force on a body after the commit, N (rattlers, slip)
+  double load_error = 0;      // largest |force on a loaded wall - its load| after the commit, N
 };
 
 class QuasiStaticSolver {
@@ -59,6 +90,9 @@ class QuasiStaticSolver {
   QuasiStaticStats step(double dt, const std::vector<WallLoad>& loads);
 
  private:
+  // One linearised solve and commit over dt; time and step count advance only with advance_time.
+  QuasiStaticStats advance(double dt, const std::vector<WallLoad>& loads, bool advance_time, double load);
+  QuasiStaticStats step_within(double dt, const std::vector<WallLoad>& loads, double load, int depth);
   void solve(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt, int pass, Eigen::VectorXd& q,
              QuasiStaticStats& stats);
   World& w_;
