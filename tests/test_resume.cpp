@@ -1,7 +1,8 @@
 // Interrupted runs resume: a small real specimen pipeline (gradation, clumps, mortar_fill, contact_assignment,
-// loading, postprocess) is run once uninterrupted, then killed (SIGKILL, SIGTERM) at random moments and
-// continued with --resume until it finishes; curves.csv and every result in summary.json (timings aside)
-// must be identical to the uninterrupted run.
+// loading, postprocess) is run once uninterrupted, then killed (SIGKILL, SIGTERM) at random moments (two of them
+// inside the loading stage, which checkpoints at its safe points) and continued with --resume until it
+// finishes; curves.csv and every result in summary.json (timings aside) must be identical to the uninterrupted
+// run.
 #define BOOST_TEST_MODULE resume
 #include <boost/test/unit_test.hpp>
 #include <nlohmann/json.hpp>
@@ -44,7 +45,7 @@ stages:
 )";
 
 // Starts `creepdem run` with `extra` arguments; returns the child's pid.
-pid_t start(const fs::path& out, bool resume) {
+pid_t start(const fs::path& out, bool resume, bool checkpoint_every_safe_point = true) {
   const std::string exe = CREEPDEM_BINARY_DIR "/bin/creepdem";
   const std::string pipeline = (kDir / "p.yaml").string(), out_s = out.string();
   const pid_t pid = fork();
@@ -53,6 +54,10 @@ pid_t start(const fs::path& out, bool resume) {
     dup2(devnull, 1), dup2(devnull, 2);
     std::vector<const char*> argv{exe.c_str(), "run", pipeline.c_str(), "--out", out_s.c_str(), "--quiet",
                                   "--no-snapshots", "--no-report", "--threads", "1"};
+    // The interrupted runs write a checkpoint at every safe point of the loading stage; the reference run
+    // keeps the default interval (60 s: none inside this short stage), so identical results also show that
+    // writing checkpoints changes nothing.
+    if (checkpoint_every_safe_point) argv.push_back("--checkpoint-interval"), argv.push_back("0");
     if (resume) argv.push_back("--resume");
     argv.push_back(nullptr);
     execv(exe.c_str(), const_cast<char* const*>(argv.data()));
@@ -83,21 +88,33 @@ BOOST_AUTO_TEST_CASE(killed_runs_resume_to_identical_results) {
   fs::create_directories(kDir);
   std::ofstream(kDir / "p.yaml") << kPipeline;
   const auto t0 = std::chrono::steady_clock::now();
-  BOOST_REQUIRE_EQUAL(wait_for(start(kDir / "reference", false)), 0);
+  BOOST_REQUIRE_EQUAL(wait_for(start(kDir / "reference", false, false)), 0);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  BOOST_TEST_MESSAGE("uninterrupted run: " << wall << " s");
+  // When the loading stage ran, from the reference's log ("[   t s] stage loading ... starts" / "... done in").
+  const std::string log = slurp(kDir / "reference" / "log.txt");
+  const auto stamp = [&](const std::string& what) {
+    const size_t at = log.find(what);
+    BOOST_REQUIRE(at != std::string::npos);
+    const size_t open = log.rfind('[', at);
+    return std::stod(log.substr(open + 1));
+  };
+  const double loading_from = stamp("stage loading (loading"), loading_to = stamp("stage loading done");
+  BOOST_TEST_MESSAGE("uninterrupted run: " << wall << " s, loading from " << loading_from << " s to " << loading_to
+                                           << " s");
   BOOST_TEST(!fs::exists(kDir / "reference" / "checkpoint.h5"));  // removed once the run is complete
   const std::string curves = slurp(kDir / "reference" / "curves.csv"), results = results_of(kDir / "reference");
   BOOST_REQUIRE(curves.size() > 200u);
 
   std::mt19937 rng(20261212);
   const int signals[] = {SIGKILL, SIGTERM, SIGKILL};
-  int resumed_from_checkpoint = 0;
+  int resumed_from_checkpoint = 0, resumed_inside_loading = 0;
   for (int trial = 0; trial < 3; ++trial) {
     const fs::path out = kDir / ("killed" + std::to_string(trial));
-    // Kill at a random moment of the run, then resume (killing again is fine: each resume continues).
+    // Kill at a random moment of the run (trial 0), or of its loading stage (trials 1 and 2), then resume.
     const pid_t pid = start(out, false);
-    const double at = std::uniform_real_distribution<double>(0.1, 0.7)(rng) * wall;
+    const double at = trial == 0 ? std::uniform_real_distribution<double>(0.1, 0.7)(rng) * wall
+                                 : std::uniform_real_distribution<double>(loading_from + 0.2 * (loading_to - loading_from),
+                                                                          loading_from + 0.8 * (loading_to - loading_from))(rng);
     std::this_thread::sleep_for(std::chrono::duration<double>(at));
     kill(pid, signals[trial]);
     const int rc = wait_for(pid);
@@ -105,9 +122,12 @@ BOOST_AUTO_TEST_CASE(killed_runs_resume_to_identical_results) {
     resumed_from_checkpoint += fs::exists(out / "checkpoint.h5");
     if (rc != 0) BOOST_TEST(!fs::exists(out / "summary.json"));  // nothing half-written (rc 0: it had finished)
     BOOST_REQUIRE_EQUAL(wait_for(start(out, true)), 0);
+    resumed_inside_loading += slurp(out / "log.txt").find("loading: resumed at t =") != std::string::npos;
     BOOST_TEST(slurp(out / "curves.csv") == curves, "trial " << trial);
     BOOST_TEST(results_of(out) == results, "trial " << trial);
     BOOST_TEST(!fs::exists(out / "checkpoint.h5"));
   }
   BOOST_TEST(resumed_from_checkpoint >= 1);  // at least one kill landed after a stage had been checkpointed
+  BOOST_TEST_MESSAGE(resumed_inside_loading << " of 3 resumed inside the loading stage");
+  BOOST_TEST(resumed_inside_loading >= 1);  // and one from a checkpoint inside the loading stage
 }

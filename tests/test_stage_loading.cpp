@@ -15,6 +15,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -202,4 +203,32 @@ BOOST_AUTO_TEST_CASE(inertia_guard_warns_when_steps_are_coarse_for_a_tall_block)
   bool logged = false;
   for (const auto& line : host.log_lines) logged = logged || line.find("kinetic/stored energy") != std::string::npos;
   BOOST_TEST(logged);
+}
+
+// A servo that cannot hold its target is a fault: the dynamic integrator's platen servo with its speed capped
+// at 1e-9 of the specimen's height per step (servo_max_strain_step, 1e-4 by default) cannot follow the specimen,
+// and the platen stress falls far below its target; the stage must stop with when and why, not write a curve.
+BOOST_AUTO_TEST_CASE(a_servo_that_cannot_hold_its_target_stops_the_run) {
+  creepdem::StageHost host(test_stage::registry(), 7, 40.0, test_stage::out_dir("stage_loading_servo_fault"));
+  test_block::fcc_block(host, 8, 8, 3);
+  test_stage::run(host, "contact_assignment", {{"wall_model", txt("linear")}});
+  const creepdem::ParamMap bad{{"stress", num(kStress)},           {"ramp_time", num(kRamp)},
+                               {"duration", num(kHold)},           {"integrator", txt("dynamic")},
+                               {"platen_control", txt("servo")},   {"dt", num(0.25)},
+                               {"servo_max_strain_step", num(1e-9)}};
+  std::string message;
+  try {
+    test_stage::run(host, "loading", bad);
+  } catch (const std::exception& e) {
+    message = e.what();
+  }
+  BOOST_TEST_MESSAGE("servo fault: " << message);
+  BOOST_TEST(message.find("cannot hold the target stress") != std::string::npos);
+  BOOST_TEST(message.find("at t =") != std::string::npos);  // when
+  BOOST_TEST(host.curves.size() < 200u);                     // it stopped, not ran the 1500 s hold through
+  // and left the state to inspect
+  bool snapshot = false;
+  for (const auto& f : std::filesystem::directory_iterator(test_stage::out_dir("stage_loading_servo_fault")))
+    snapshot |= f.path().filename().string().rfind("snapshot_servo_fault_step", 0) == 0;
+  BOOST_TEST(snapshot);
 }

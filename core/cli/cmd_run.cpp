@@ -20,6 +20,7 @@ struct RunArgs {
   int threads = 0;
   int64_t seed = -1;
   bool quiet = false, no_snapshots = false, no_report = false, resume = false;
+  double checkpoint_interval = 60;
   Overrides overrides() const {
     Overrides o;
     if (!fidelity.empty()) o.emplace_back("settings.fidelity", fidelity);
@@ -54,8 +55,12 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
   sub->add_flag("--no-snapshots", a->no_snapshots, "skip the VTK/HDF5 particle snapshots");
   sub->add_flag("--no-report", a->no_report, "skip the report (make it later with `creepdem report DIR`)");
   sub->add_flag("--resume", a->resume,
-                "continue an interrupted run from OUT/checkpoint.h5 (written after every stage); finished sweep "
-                "members are never rerun");
+                "continue an interrupted run from OUT/checkpoint.h5 (written after every stage, and inside the "
+                "loading stage every --checkpoint-interval s); finished sweep members are never rerun");
+  sub->add_option("--checkpoint-interval", a->checkpoint_interval,
+                  "seconds of wall time between checkpoints inside a long stage (default 60; 0: at every safe "
+                  "point)")
+      ->check(CLI::NonNegativeNumber);
   return [a, &common]() { return naming_file(a->pipeline, [&] {
     if (!a->no_report) check_report_sections(a->pipeline);  // a typo in report: fails now, not after the run
     PluginRegistry reg(common.plugin_dirs());
@@ -65,6 +70,7 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
     opt.quiet = a->quiet;
     opt.snapshots = !a->no_snapshots;
     opt.resume = a->resume;
+    opt.checkpoint_interval = a->checkpoint_interval;
     const RunSummary r = run_pipeline_file(a->pipeline, reg, a->overrides(), opt);
     if (ranks::rank() != 0) return 0;
     fmt::print("run finished in {:.1f} s: {}\n", r.wall_s, r.out_dir.string());

@@ -101,6 +101,13 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
         std::equal(pattern_inner_.begin(), pattern_inner_.end(), K.innerIndexPtr());
     if (!same_pattern) {
       factor_.reset(new Factor());
+#ifdef CREEPDEM_WITH_CHOLMOD
+      // Fill-reducing ordering by AMD only: CHOLMOD's default may go on to METIS, which draws random numbers
+      // from a stream of its own; AMD is deterministic, so a run resumed from a checkpoint orders (and
+      // rounds) exactly as the uninterrupted run did.
+      factor_->cholmod().nmethods = 1;
+      factor_->cholmod().method[0].ordering = CHOLMOD_AMD;
+#endif
       factor_->analyzePattern(K);
       pattern_outer_.assign(K.outerIndexPtr(), K.outerIndexPtr() + K.outerSize() + 1);
       pattern_inner_.assign(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());

@@ -148,7 +148,17 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
     if (!opt.quiet)
       fmt::print(stderr, "resuming {} after stage {} of {}\n", out.string(), first_stage, p.stages.size());
   }
+  // Inside a stage: at its safe points, at most every checkpoint_interval seconds; stages_done = the stage
+  // under way, which a resumed run starts again and which then continues from its blackboard state.
+  size_t current_stage = first_stage;
+  auto last_checkpoint = Clock::now();
+  host.on_checkpoint = [&] {
+    if (!opt.checkpoints || seconds_since(last_checkpoint) < opt.checkpoint_interval) return;
+    write_checkpoint(checkpoint, host, CheckpointMeta{current_stage, resolved, log_text, stage_times});
+    last_checkpoint = Clock::now();
+  };
   for (size_t k = first_stage; k < p.stages.size(); ++k) {
+    current_stage = k;
     const auto& st = p.stages[k];
     // Each stage draws from its own stream: adding a stage does not change the others' random numbers.
     host.reseed(p.seed * 1000003ULL + k * 7919ULL + 1);
@@ -168,8 +178,10 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
     stage_times.emplace_back(st.name, seconds_since(ts));
     log(fmt::format("stage {} done in {:.2f} s ({} particles, {} contacts)", st.name, stage_times.back().second,
                     host.world.particles.size(), host.world.active_contacts()));
-    if (opt.checkpoints && k + 1 < p.stages.size())
+    if (opt.checkpoints && k + 1 < p.stages.size()) {
       write_checkpoint(checkpoint, host, CheckpointMeta{k + 1, resolved, log_text, stage_times});
+      last_checkpoint = Clock::now();
+    }
   }
   const double wall = seconds_since(t0);
 

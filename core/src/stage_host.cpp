@@ -165,6 +165,9 @@ int c_set_wall_point(void* h, int w, const double p[3]) {
 }
 int c_set_wall_enabled(void* h, int w, int on) {
   if (!valid_wall(h, w)) return 1;
+  // Unchanged: nothing to do. (A rebuilt pair list has its pairs in another order, which changes the last
+  // digits of every force sum: a stage resumed from a checkpoint that disables its walls again must not.)
+  if (W(h).walls[w].enabled == (on != 0)) return 0;
   W(h).walls[w].enabled = on != 0;
   W(h).walls[w].force.setZero();
   W(h).invalidate_pairs();
@@ -333,8 +336,10 @@ int c_record(void* h, size_t n, const char* const* names, const char* const* uni
 }
 int c_snapshot(void* h, const char* label) {
   return guarded(h, 1, [&] {
-    H(h).snapshots.emplace_back(W(h).time, label ? label : "");
-    if (H(h).on_snapshot) H(h).on_snapshot(label ? label : "");
+    const std::string name = label ? label : "";
+    H(h).snapshots.emplace_back(W(h).time, name);
+    if (H(h).on_snapshot) H(h).on_snapshot(name);
+    else H(h).write_state(fmt::format("snapshot_{}_step{}.h5", name, W(h).step_count), "snapshot", name);
     return 0;
   });
 }
@@ -348,6 +353,17 @@ int c_quasi_static_step(void* h, double dt, int wall, double stress, double area
     const QuasiStaticStats st = host.quasi_static->step(dt, {WallLoad{wall, stress, area}});
     if (stats) stats[0] = st.cg_iterations, stats[1] = st.residual_after, stats[2] = double(st.released);
     host.check_faults();
+    return 0;
+  });
+}
+
+int c_checkpoint(void* h) {
+  return guarded(h, 1, [&] {
+    StageHost& host = H(h);
+    // The kept factorisation is only a preconditioner, but it changes the solution in its last digits: drop it
+    // at every safe point so that a run resumed here and one that went on compute the same numbers.
+    host.quasi_static.reset();
+    if (host.on_checkpoint) host.on_checkpoint();
     return 0;
   });
 }
@@ -380,6 +396,7 @@ const creepdem_host_api kApi = [] {
   a.set_result = c_set_result, a.set_result_text = c_set_result_text, a.add_curve_row = c_add_curve_row;
   a.record = c_record, a.snapshot = c_snapshot;
   a.quasi_static_step = c_quasi_static_step;
+  a.checkpoint = c_checkpoint;
   return a;
 }();
 
@@ -392,17 +409,23 @@ StageHost::~StageHost() = default;
 
 const creepdem_host_api* StageHost::api() const { return &kApi; }
 
+std::filesystem::path StageHost::write_state(const std::string& file_name, const std::string& attribute,
+                                             const std::string& value) const {
+  const auto file = output_dir_ / file_name;
+  ResultsFile h5(file.string());
+  h5.set_run_attribute(attribute, value);
+  h5.write_snapshot(world);
+  h5.close();
+  return file;
+}
+
 void StageHost::check_faults() {
   const auto fault = faults.check(world);
   if (!fault) return;
   std::string where;
   try {
-    const auto file = output_dir_ / fmt::format("fault_step{}.h5", world.step_count);
-    ResultsFile h5(file.string());
-    h5.set_run_attribute("fault", fault->what);
-    h5.write_snapshot(world);
-    h5.close();
-    where = fmt::format("; state written to {}", file.string());
+    where = fmt::format("; state written to {}",
+                        write_state(fmt::format("fault_step{}.h5", world.step_count), "fault", fault->what).string());
   } catch (const std::exception& e) {
     where = fmt::format("; the state could not be written: {}", e.what());
   }

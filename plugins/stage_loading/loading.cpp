@@ -28,6 +28,12 @@
 //     high: ~600 steps at safety 0.5): a 1000-sphere block 20 layers high is within 2% at dt = 0.5 s (KE/SE
 //     1.8e-3), 8% at 2 s (2e-2); a full 80 mm specimen of 1 mm spheres needs ~5x smaller steps for the same.
 //
+// Checkpoints (quasi-static): after every sample the stage puts its position in the schedule and what it has
+// gathered on the blackboard (Resume, "loading_resume") and calls the host's safe point (api->checkpoint), where
+// the runner may write a checkpoint; a resumed run continues from there, with results identical to an
+// uninterrupted run (tests/test_resume.cpp). The dynamic integrator has no safe points: its platen and servo
+// state live in this plugin and its masses are scaled, so a run killed in a dynamic loading stage redoes it.
+//
 // Output: axial strain = (h0 - h(t)) / h0 with h the platen gap (compressive > 0), the stress measured on the top
 // platen, every output_interval (ramps: ramp_time / 20) into curves.csv (curve name param) and the HDF5 series
 // (ctx record), and on the blackboard for postprocess ("creep_curve"):
@@ -86,6 +92,50 @@ bool host_has_quasi_static(const creepdem_host_api* api) {
   return api->struct_size >= offsetof(creepdem_host_api, quasi_static_step) + sizeof(api->quasi_static_step) &&
          api->quasi_static_step != nullptr;
 }
+
+bool host_has_checkpoint(const creepdem_host_api* api) {
+  return api->struct_size >= offsetof(creepdem_host_api, checkpoint) + sizeof(api->checkpoint) &&
+         api->checkpoint != nullptr;
+}
+
+// Where a checkpointed loading stage was (blackboard array "loading_resume"): the phase of the schedule and its
+// last step, the adaptive step's state, the hold's statistics so far and the stepper's; the samples so far are
+// in creep_time_s, creep_strain and creep_stress_pa. Empty once the stage has finished.
+struct Resume {
+  double phase = 0, k = 0, done = 0, dt = 0, strain = 0, rate = 0, rate_valid = 0, since_sample = 0;
+  double t_start = 0, h0 = 0, max_dev = 0, sum_dev2 = 0, n_dev = 0, imbalance_max = 0;
+  std::vector<double> stepper;
+
+  double* fields[14] = {&phase, &k, &done, &dt, &strain, &rate, &rate_valid, &since_sample,
+                        &t_start, &h0, &max_dev, &sum_dev2, &n_dev, &imbalance_max};
+  Resume() = default;
+  Resume(const Resume&) = delete;
+
+  bool load(const StageContext& ctx) {
+    if (!ctx.has_array("loading_resume")) return false;
+    const auto v = ctx.array("loading_resume");
+    if (v.empty()) return false;
+    if (v.size() < 14)
+      throw StageError("loading: the resume state on the blackboard is damaged (" + std::to_string(v.size()) +
+                       " values; expected 14 and the stepper's)");
+    for (size_t i = 0; i < 14; ++i) *fields[i] = v[i];
+    stepper.assign(v.begin() + 14, v.end());
+    return true;
+  }
+  void store(const StageContext& ctx, const std::vector<double>& ts, const std::vector<double>& eps,
+             const std::vector<double>& sig) {
+    if (!std::isfinite(rate)) rate = 0, rate_valid = 0;
+    else rate_valid = 1;
+    std::vector<double> v;
+    for (double* f : fields) v.push_back(*f);
+    v.insert(v.end(), stepper.begin(), stepper.end());
+    ctx.set_array("loading_resume", v);
+    ctx.set_array("creep_time_s", ts);
+    ctx.set_array("creep_strain", eps);
+    ctx.set_array("creep_stress_pa", sig);
+  }
+  static void clear(const StageContext& ctx) { ctx.set_array("loading_resume", {}); }
+};
 
 struct Loading {
   static constexpr const char* name = "loading";
@@ -150,12 +200,15 @@ struct Loading {
       ctx.check(api->set_wall_velocity(h, wall, zero), "platen at rest");
     }
     ctx.check(api->set_gravity(h, zero), "gravity off");
+    // A run resumed from a checkpoint inside this stage finds where it was on the blackboard (see Resume).
+    Resume resume;
+    const bool resuming = resume.load(ctx);
     // The test starts at rest: motion left over from the preparation would be multiplied by the mass scaling
     // (1e10 and more) into a blow-up. Free spheres are stopped here; clump velocities are out of the host API's
     // reach, so what they carry is reported.
     const double ke_before = api->kinetic_energy(h);
     double clump_speed = 0;  // fastest clump member left moving
-    {
+    if (!resuming) {
       const size_t n = api->particle_count(h);
       double* v = api->velocities(h);
       const int32_t* clump = api->clump_ids(h);
@@ -166,13 +219,14 @@ struct Loading {
           clump_speed = std::max(clump_speed, std::hypot(v[3 * p], v[3 * p + 1], v[3 * p + 2]));
       }
     }
-    const double ke_after = api->kinetic_energy(h);
-    ctx.set_result("kinetic_energy_at_start_j", ke_before);
-    ctx.set_result("kinetic_energy_left_in_clumps_j", ke_after);
+    if (!resuming) {
+      ctx.set_result("kinetic_energy_at_start_j", ke_before);
+      ctx.set_result("kinetic_energy_left_in_clumps_j", api->kinetic_energy(h));
+    }
     creepdem_wall_state top{}, bottom{};
     ctx.check(api->get_wall(h, pl.top, &top), "get_wall");
     ctx.check(api->get_wall(h, pl.bottom, &bottom), "get_wall");
-    pl.h0 = platen_gap(top, bottom);
+    pl.h0 = resuming ? resume.h0 : platen_gap(top, bottom);
     if (!(pl.h0 > 0)) throw StageError("loading: the top platen is not above the bottom one");
 
     // Steps and the stepper.
@@ -232,11 +286,36 @@ struct Loading {
     const double dt_ramp = ramp_time / double(ramp_steps);
 
     // Sampling.
-    const double t_start = api->time(h);
+    const double t_start = resuming ? resume.t_start : api->time(h);
     const double total = ramp_time + hold + (recovery > 0 ? ramp_time + recovery : 0.0);
     std::vector<double> ts, eps, sig;
     double max_dev = 0, sum_dev2 = 0, imbalance_max = 0, ratio_max = 0, ratio_sum = 0, ratio_last = 0;
     size_t n_dev = 0, n_ratio = 0;
+    if (resuming) {
+      ts = ctx.array("creep_time_s"), eps = ctx.array("creep_strain"), sig = ctx.array("creep_stress_pa");
+      max_dev = resume.max_dev, sum_dev2 = resume.sum_dev2, imbalance_max = resume.imbalance_max;
+      n_dev = size_t(resume.n_dev);
+      stepper->restore(resume.stepper);
+      char msg[200];
+      std::snprintf(msg, sizeof msg, "loading: resumed at t = %.17g s of the test (phase %d, step %d, %zu samples)",
+                    api->time(h) - t_start, int(resume.phase), int(resume.k), ts.size());
+      ctx.log(msg);
+    }
+    // A safe point (quasi-static only: the dynamic stepper's platen and servo state is not restorable): the
+    // position in the schedule and everything gathered so far go on the blackboard, and the host may write a
+    // checkpoint.
+    const bool can_checkpoint = stepper->resumable() && host_has_checkpoint(api);
+    auto safe_point = [&](int phase_index, uint64_t k, double done, double dt_next, double strain, double rate,
+                          double since_sample) {
+      if (!can_checkpoint) return;
+      Resume r;
+      r.phase = phase_index, r.k = double(k), r.done = done, r.dt = dt_next, r.strain = strain, r.rate = rate;
+      r.since_sample = since_sample, r.t_start = t_start, r.h0 = pl.h0;
+      r.max_dev = max_dev, r.sum_dev2 = sum_dev2, r.n_dev = double(n_dev), r.imbalance_max = imbalance_max;
+      r.stepper = stepper->save();
+      r.store(ctx, ts, eps, sig);
+      ctx.check(api->checkpoint(h), "checkpoint");
+    };
     const char* names[] = {"time_s",           "strain",           "stress_pa",       "target_pa",
                            "bottom_stress_pa", "kinetic_energy_j", "stored_energy_j", "mass_scale"};
     const char* units[] = {"s", "1", "Pa", "Pa", "Pa", "J", "J", "1"};
@@ -266,30 +345,42 @@ struct Loading {
       max_dev = std::max(max_dev, dev), sum_dev2 += dev * dev, ++n_dev;
       // A platen that cannot hold its target is a numerical fault, not a result: stop with where and why.
       if (dev > ctx.number("stress_fault_deviation")) {
-        char msg[400];
+        // The state as it is, to inspect (HDF5 and VTK, as any snapshot).
+        const bool saved = api->snapshot(h, "servo_fault") == 0;
+        char msg[500];
         std::snprintf(msg, sizeof msg,
                       "loading: the top platen cannot hold the target stress: %.4g Pa against %.4g Pa (%.0f%% off, "
-                      "limit stress_fault_deviation = %.0f%%) at t = %.6g s of the hold (step %llu of the phase); "
-                      "the specimen may have failed or the platen control is unstable (try a smaller dt or "
-                      "integrator: quasi_static)",
+                      "limit stress_fault_deviation = %.0f%%) at t = %.6g s of the test (step %llu of this phase of "
+                      "the hold); the specimen may have failed or the platen control is unstable (try a smaller dt "
+                      "or integrator: quasi_static)%s",
                       s, target, 100 * dev, 100 * ctx.number("stress_fault_deviation"), api->time(h) - t_start,
-                      static_cast<unsigned long long>(k));
+                      static_cast<unsigned long long>(k), saved ? "; the state is in snapshot_servo_fault_step<N>.h5 in the output folder" : "");
         throw StageError(msg);
       }
       imbalance_max = std::max(imbalance_max, std::abs(s - sb) / stress);
     };
 
     // Runs `duration` seconds at step `dt`, the target following target_of(time since the phase began).
+    // The schedule's phases are numbered in order; a resumed run skips those it had done and continues the one
+    // it was in from the step after its last safe point.
+    int phase_count = 0;
+    const auto skipped = [&](int index) { return resuming && index < int(resume.phase); };
+    const auto resumed = [&](int index) { return resuming && index == int(resume.phase); };
+
     auto phase = [&](double duration, double dt, bool fine, double interval, bool in_hold, auto target_of) {
-      if (duration <= 0) return;
+      const int index = phase_count++;
+      if (duration <= 0 || skipped(index)) return;
       stepper->begin_phase(dt, fine);
       const uint64_t n = uint64_t(std::ceil(duration / dt - 1e-9));
       const uint64_t every = std::max<uint64_t>(1, uint64_t(std::llround(interval / dt)));
-      for (uint64_t k = 1; k <= n; ++k) {
+      for (uint64_t k = resumed(index) ? uint64_t(resume.k) + 1 : 1; k <= n; ++k) {
         const double target = target_of(double(k) * dt);
         stepper->step(target_of(double(k - 1) * dt), target);
         if (in_hold) check_hold(target, k);
-        if (k % every == 0 || k == n) sample(target, in_hold);
+        if (k % every == 0 || k == n) {
+          sample(target, in_hold);
+          safe_point(index, k, 0, dt, 0, NAN, 0);
+        }
       }
     };
 
@@ -300,7 +391,8 @@ struct Loading {
     // small while the Kelvin elements retard, large once the creep is steady. A sample is written at least every
     // output_interval, and more often (every step, output_interval / 10 apart at least) while the steps are small.
     auto adaptive_phase = [&](double duration, double target, bool in_hold) {
-      if (duration <= 0) return;
+      const int index = phase_count++;
+      if (duration <= 0 || skipped(index)) return;
       auto strain_now = [&] {
         creepdem_wall_state tw{}, bw{};
         ctx.check(api->get_wall(h, pl.top, &tw), "get_wall");
@@ -308,7 +400,12 @@ struct Loading {
         return (pl.h0 - platen_gap(tw, bw)) / pl.h0;
       };
       double dt = dt_ramp, done = 0, since_sample = 0, strain = strain_now(), rate = NAN;
-      for (uint64_t k = 1; done < duration * (1 - 1e-12); ++k) {
+      uint64_t k0 = 0;
+      if (resumed(index)) {
+        dt = resume.dt, done = resume.done, since_sample = resume.since_sample, strain = resume.strain;
+        rate = resume.rate_valid ? resume.rate : NAN, k0 = uint64_t(resume.k);
+      }
+      for (uint64_t k = k0 + 1; done < duration * (1 - 1e-12); ++k) {
         double step = std::min(dt, duration - done);
         if (duration - done - step < 0.25 * step) step = duration - done;  // no sliver of a last step
         stepper->begin_phase(step, false);
@@ -327,11 +424,12 @@ struct Loading {
         if (last || since_sample >= std::min(out_dt, std::max(step, out_dt / 10)) * (1 - 1e-9)) {
           sample(target, in_hold);
           since_sample = 0;
+          safe_point(index, k, done, dt, strain, rate, since_sample);
         }
       }
     };
 
-    sample(0.0, false);
+    if (!resuming) sample(0.0, false);
     phase(ramp_time, dt_ramp, true, ramp_time / 20, false,
           [&](double t) { return stress * std::min(1.0, t / ramp_time); });
     // Dynamic: the first part of the hold at the ramp's step, so the ramp's elastic motion dies out (several
@@ -351,6 +449,7 @@ struct Loading {
       else phase(recovery - settle_r, dt_hold, false, out_dt, false, [&](double) { return seating; });
     }
     stepper->finish();
+    Resume::clear(ctx);
 
     ctx.set_array("creep_time_s", ts);
     ctx.set_array("creep_strain", eps);

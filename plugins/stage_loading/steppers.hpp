@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "platen_dead_load.hpp"
 #include "servo_pi.hpp"
@@ -45,6 +46,11 @@ class Stepper {
   virtual void report(const StageContext& ctx) const = 0;
   // Needs a settling period at the fine step before a hold at the coarse one.
   virtual bool needs_settling() const = 0;
+  // What a checkpoint inside the stage must keep of the stepper (its statistics); a stepper with state the
+  // host cannot restore (the dynamic one: platen motion, servo integral, scaled masses) is not resumable.
+  virtual bool resumable() const { return false; }
+  virtual std::vector<double> save() const { return {}; }
+  virtual void restore(const std::vector<double>&) {}
 };
 
 // Static equilibrium at the end of every step (api->quasi_static_step): no inertia, no mass scaling; the step
@@ -73,6 +79,14 @@ class QuasiStatic final : public Stepper {
     ctx.set_result("inertia_warning", 0.0);
   }
   bool needs_settling() const override { return false; }
+  bool resumable() const override { return true; }
+  std::vector<double> save() const override {
+    return {cg_total_, cg_max_, residual_max_, released_, double(steps_)};
+  }
+  void restore(const std::vector<double>& s) override {
+    if (s.size() != 5) throw StageError("loading: the resume state of the quasi-static stepper is damaged");
+    cg_total_ = s[0], cg_max_ = s[1], residual_max_ = s[2], released_ = s[3], steps_ = size_t(s[4]);
+  }
 
  private:
   const StageContext& ctx_;

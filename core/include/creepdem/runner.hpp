@@ -16,6 +16,7 @@ struct RunOptions {
   bool report = true;             // write the report (when the report generator is available)
   bool checkpoints = true;        // write <out>/checkpoint.h5 after every stage (removed when the run ends)
   bool resume = false;            // continue from <out>/checkpoint.h5 when there is one
+  double checkpoint_interval = 60;  // s of wall time between checkpoints inside a stage (its safe points)
 };
 
 struct RunSummary {

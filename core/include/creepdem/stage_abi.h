@@ -123,6 +123,14 @@ typedef struct creepdem_host_api {
    * (m^2) and every other wall held (or moved at its prescribed velocity). stats (may be NULL) receives
    * [conjugate-gradient iterations, max out-of-balance force after the step (N), contacts released]. */
   int (*quasi_static_step)(void* h, double dt, int wall, double stress, double area, double* stats);
+
+  /* --- checkpoints inside a long stage (core/include/creepdem/checkpoint.hpp) ------------------------ */
+  /* A safe point: the stage has put on the blackboard everything it needs to continue from here, and the host
+   * may write a checkpoint now (at most every --checkpoint-interval seconds of wall time). A resumed run
+   * starts the stage again with that blackboard: the stage finds its state there and continues. The host drops
+   * its solver caches at every safe point, written or not, so results never depend on when checkpoints were
+   * written. Newer than the rest of the table: check struct_size before calling. */
+  int (*checkpoint)(void* h);
 } creepdem_host_api;
 
 #ifdef __cplusplus

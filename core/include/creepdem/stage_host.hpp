@@ -55,6 +55,7 @@ class StageHost {
   std::function<void(double, const std::string&)> on_progress;
   std::function<void(const std::string&)> on_snapshot;
   std::function<void(const std::string&)> on_log;
+  std::function<void()> on_checkpoint;  // a stage's safe point (api->checkpoint): the runner may write one
   const volatile int* interrupt_flag = nullptr;
 
   const creepdem_host_api* api() const;
@@ -70,6 +71,9 @@ class StageHost {
   FaultMonitor faults;
   uint64_t fault_check_interval = 100;
   void check_faults();
+  // The world as an HDF5 snapshot in the output folder, with one run attribute saying why; returns its path.
+  std::filesystem::path write_state(const std::string& file_name, const std::string& attribute,
+                                    const std::string& value) const;
 
   // The quasi-static integrator, made on first use (it keeps a warm start between steps).
   std::unique_ptr<QuasiStaticSolver> quasi_static;
