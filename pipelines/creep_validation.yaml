@@ -5,18 +5,19 @@ description: >-
   0.6 MPa for 3 h at 40 C, with Burger's contacts from Table 2 through Eq. 1 and Eq. 2.
 settings: {seed: 1, temperature_c: 40, fidelity: default}
 fidelity:
-  # quick: a 20 x 20 x 40 mm specimen (same shape, 1/8 of the volume) with 3 mm mortar spheres, for the tests;
-  # default: 20 x 20 x 40 mm with 2 mm mortar spheres; full: the paper's 40 x 40 x 80 mm with L = 1 mm.
+  # quick: a 12 x 12 x 24 mm specimen (the paper's shape, 2.7% of its volume) with 2.5 mm mortar spheres, for the
+  # tests (~5 s a creep test on one core); default: 20 x 20 x 40 mm (1/8 of the volume) with 3 mm mortar spheres
+  # (~25 s on two cores); full: the paper's 40 x 40 x 80 mm with L = 1 mm.
   quick:
-    stages.gradation.lx: 20 mm
-    stages.gradation.ly: 20 mm
-    stages.gradation.lz: 40 mm
-    stages.gradation.mortar_diameter: 3 mm
+    stages.gradation.lx: 12 mm
+    stages.gradation.ly: 12 mm
+    stages.gradation.lz: 24 mm
+    stages.gradation.mortar_diameter: 2.5 mm
   default:
     stages.gradation.lx: 20 mm
     stages.gradation.ly: 20 mm
     stages.gradation.lz: 40 mm
-    stages.gradation.mortar_diameter: 2 mm
+    stages.gradation.mortar_diameter: 3 mm
   full:
     stages.gradation.mortar_diameter: 1 mm
 stages:
