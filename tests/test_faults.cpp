@@ -1,10 +1,12 @@
-// Numerical faults stop a run with a clear message and a snapshot: a time step above critical, and a load
-// the contacts cannot carry.
+// Numerical faults stop a run with a clear message and a snapshot: a time step above critical, a load the
+// contacts cannot carry, a non-finite value in the state, a kinetic-energy jump. (A platen that cannot hold its
+// stress: test_stage_loading.)
 #define BOOST_TEST_MODULE faults
 #include <boost/test/unit_test.hpp>
 #include <creepdem/errors.hpp>
 #include <creepdem/stage_host.hpp>
 
+#include <cmath>
 #include <filesystem>
 
 namespace fs = std::filesystem;
@@ -81,4 +83,41 @@ BOOST_AUTO_TEST_CASE(excessive_overlap_is_caught) {
   BOOST_TEST_MESSAGE("fault: " << msg);
   BOOST_TEST(msg.find("overlaps") != std::string::npos);
   BOOST_TEST(msg.find("wall 'bottom'") != std::string::npos);
+}
+
+// A value that is not a number anywhere in the state (here a velocity, as a broken contact law or a bad input
+// would leave it) stops the run at the next check with the step and a snapshot.
+BOOST_AUTO_TEST_CASE(a_nan_in_the_state_is_caught) {
+  StageHost host(registry(), 1, 40, outdir("nan"));
+  two_spheres(host, 1e6);
+  const auto* api = host.api();
+  api->set_timestep(&host, 0.2 * api->critical_timestep(&host));
+  host.fault_check_interval = 10;
+  BOOST_REQUIRE_EQUAL(api->run_steps(&host, 50), 0);
+  api->velocities(&host)[4] = std::nan("");
+  BOOST_TEST(api->run_steps(&host, 1000) != 0);
+  const std::string msg = api->last_error(&host);
+  BOOST_TEST_MESSAGE("fault: " << msg);
+  BOOST_TEST(msg.find("non-finite") != std::string::npos);
+  BOOST_TEST(msg.find("step") != std::string::npos);
+  BOOST_TEST(msg.find("fault_step") != std::string::npos);
+  BOOST_TEST(host.world.step_count < 1050u);
+}
+
+// A kinetic energy that jumps by more than max_kinetic_jump between two checks (here a kick of 1e4 times the
+// spheres' speed, which a stable integration never gives) is a fault too.
+BOOST_AUTO_TEST_CASE(a_kinetic_energy_jump_is_caught) {
+  StageHost host(registry(), 1, 40, outdir("jump"));
+  two_spheres(host, 1e6);
+  const auto* api = host.api();
+  api->set_timestep(&host, 0.2 * api->critical_timestep(&host));
+  host.fault_check_interval = 10;
+  BOOST_REQUIRE_EQUAL(api->run_steps(&host, 50), 0);
+  double* v = api->velocities(&host);
+  for (int d = 0; d < 6; ++d) v[d] *= 1e4;
+  BOOST_TEST(api->run_steps(&host, 1000) != 0);
+  const std::string msg = api->last_error(&host);
+  BOOST_TEST_MESSAGE("fault: " << msg);
+  BOOST_TEST(msg.find("kinetic energy jumped") != std::string::npos);
+  BOOST_TEST(msg.find("fault_step") != std::string::npos);
 }

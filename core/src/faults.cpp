@@ -7,11 +7,20 @@ namespace creepdem {
 
 std::optional<Fault> FaultMonitor::check(const World& w) {
   const auto& P = w.particles;
+  // The likely cause, from the time step against the critical one (a stable step points at a contact law or an
+  // input that produced the value, not at the integration).
+  const auto cause = [&] {
+    const double critical = w.critical_timestep();
+    return w.settings.dt > critical
+               ? fmt::format("the time step {:.3g} s is above the critical step {:.3g} s", w.settings.dt, critical)
+               : fmt::format("the time step {:.3g} s is below the critical {:.3g} s, so a contact law or an input "
+                             "produced it",
+                             w.settings.dt, critical);
+  };
   for (size_t p = 0; p < P.size(); ++p) {
     if (!P.pos[p].allFinite() || !P.vel[p].allFinite() || !P.force[p].allFinite())
-      return Fault{fmt::format("particle {} has a non-finite position, velocity or force at step {} (t = {:.6g} s): "
-                               "the time step {:.3g} s is probably above the critical step {:.3g} s",
-                               p, w.step_count, w.time, w.settings.dt, w.critical_timestep()),
+      return Fault{fmt::format("particle {} has a non-finite position, velocity or force at step {} (t = {:.6g} s): {}",
+                               p, w.step_count, w.time, cause()),
                    int64_t(p), -1};
   }
   const auto& C = w.pairs;
@@ -34,9 +43,8 @@ std::optional<Fault> FaultMonitor::check(const World& w) {
   if (last_kinetic_ > limits_.kinetic_floor && ke > limits_.max_kinetic_jump * last_kinetic_) {
     const double before = last_kinetic_;
     last_kinetic_ = ke;
-    return Fault{fmt::format("kinetic energy jumped from {:.3g} J to {:.3g} J (x{:.3g}) by step {}: the integration is "
-                             "unstable (time step {:.3g} s, critical {:.3g} s)",
-                             before, ke, ke / before, w.step_count, w.settings.dt, w.critical_timestep()),
+    return Fault{fmt::format("kinetic energy jumped from {:.3g} J to {:.3g} J (x{:.3g}) by step {}: {}", before, ke,
+                             ke / before, w.step_count, cause()),
                  -1, -1};
   }
   last_kinetic_ = ke;
