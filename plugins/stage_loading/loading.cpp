@@ -156,6 +156,9 @@ struct Loading {
       creepdem::number_param("step_tolerance", "1", 0.1, 0.0, 1.0,
                              "quasi-static: largest relative change of the creep rate from one hold step to the "
                              "next, which sets the adaptive step (0: fixed steps of dt)"),
+      creepdem::number_param("step_floor", "1", 0.05, 0.0, 1.0,
+                             "quasi-static, adaptive: smallest hold step as a fraction of the time since the hold "
+                             "began"),
       creepdem::number_param("ramp_steps", "1", 0, 0, 1e9,
                              "steps per ramp (0: 20 quasi-static; dynamic: ~5 lowest periods of the specimen)"),
       creepdem::number_param("settle_time", "s", 0.0, 0.0, 1e9,
@@ -387,8 +390,9 @@ struct Loading {
     // Quasi-static hold or recovery at a constant target with steps set by accuracy: the contact laws integrate
     // a step exactly for a displacement that is linear over it, so the error of a step grows with how much the
     // creep rate bends within it. The step starts at the ramp's and is scaled by step_tolerance / (relative
-    // change of the creep rate over the last step), by at most 1.5x up and 2x down, within [dt_ramp, dt_hold]:
-    // small while the Kelvin elements retard, large once the creep is steady. A sample is written at least every
+    // change of the creep rate over the last step), by at most 1.5x up and 2x down, within [dt_ramp, dt_hold]
+    // and never below step_floor x the time since the phase began: small while the Kelvin elements retard,
+    // large once the creep is steady. A sample is written at least every
     // output_interval, and more often (every step, output_interval / 10 apart at least) while the steps are small.
     auto adaptive_phase = [&](double duration, double target, bool in_hold) {
       const int index = phase_count++;
@@ -419,7 +423,11 @@ struct Loading {
           factor = std::clamp(step_tolerance / std::max(change, 1e-12), 0.5, 1.5);
         }
         strain = strain_next, rate = rate_next;
-        dt = std::clamp(dt * factor, dt_ramp, std::max(dt_ramp, dt_hold));
+        // Never below step_floor x the time since the phase began: creep at time t is carried by retardation
+        // times of order t, and the rate of a specimen jumps a little whenever a rattler or a loose clump
+        // moves, which alone would keep halving the step (seen: 437 steps instead of 65 for one seed).
+        const double floor = std::min(dt_hold, std::max(dt_ramp, ctx.number("step_floor") * done));
+        dt = std::clamp(dt * factor, floor, std::max(dt_ramp, dt_hold));
         const bool last = done >= duration * (1 - 1e-12);
         if (last || since_sample >= std::min(out_dt, std::max(step, out_dt / 10)) * (1 - 1e-9)) {
           sample(target, in_hold);
