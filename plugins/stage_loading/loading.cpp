@@ -357,7 +357,8 @@ struct Loading {
                       "the hold); the specimen may have failed or the platen control is unstable (try a smaller dt "
                       "or integrator: quasi_static)%s",
                       s, target, 100 * dev, 100 * ctx.number("stress_fault_deviation"), api->time(h) - t_start,
-                      static_cast<unsigned long long>(k), saved ? "; the state is in snapshot_servo_fault_step<N>.h5 in the output folder" : "");
+                      static_cast<unsigned long long>(k),
+                      saved ? "; the state is in snapshot_servo_fault_step<N>.h5 in the output folder" : "");
         throw StageError(msg);
       }
       imbalance_max = std::max(imbalance_max, std::abs(s - sb) / stress);
