@@ -39,6 +39,16 @@ void two_spheres(StageHost& host, double k) {
   api->reassign_contact_models(&host);
   api->velocities(&host)[0] = 1e-3;
 }
+// The same pair at a fifth of the critical step, checked every 10 steps, run 50 steps without a fault: the
+// state the next two tests spoil.
+const creepdem_host_api* stable_pair_running(StageHost& host) {
+  two_spheres(host, 1e6);
+  const auto* api = host.api();
+  api->set_timestep(&host, 0.2 * api->critical_timestep(&host));
+  host.fault_check_interval = 10;
+  BOOST_REQUIRE_EQUAL(api->run_steps(&host, 50), 0);
+  return api;
+}
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(time_step_above_critical_is_caught) {
@@ -89,11 +99,7 @@ BOOST_AUTO_TEST_CASE(excessive_overlap_is_caught) {
 // would leave it) stops the run at the next check with the step and a snapshot.
 BOOST_AUTO_TEST_CASE(a_nan_in_the_state_is_caught) {
   StageHost host(registry(), 1, 40, outdir("nan"));
-  two_spheres(host, 1e6);
-  const auto* api = host.api();
-  api->set_timestep(&host, 0.2 * api->critical_timestep(&host));
-  host.fault_check_interval = 10;
-  BOOST_REQUIRE_EQUAL(api->run_steps(&host, 50), 0);
+  const auto* api = stable_pair_running(host);
   api->velocities(&host)[4] = std::nan("");
   BOOST_TEST(api->run_steps(&host, 1000) != 0);
   const std::string msg = api->last_error(&host);
@@ -108,11 +114,7 @@ BOOST_AUTO_TEST_CASE(a_nan_in_the_state_is_caught) {
 // spheres' speed, which a stable integration never gives) is a fault too.
 BOOST_AUTO_TEST_CASE(a_kinetic_energy_jump_is_caught) {
   StageHost host(registry(), 1, 40, outdir("jump"));
-  two_spheres(host, 1e6);
-  const auto* api = host.api();
-  api->set_timestep(&host, 0.2 * api->critical_timestep(&host));
-  host.fault_check_interval = 10;
-  BOOST_REQUIRE_EQUAL(api->run_steps(&host, 50), 0);
+  const auto* api = stable_pair_running(host);
   double* v = api->velocities(&host);
   for (int d = 0; d < 6; ++d) v[d] *= 1e4;
   BOOST_TEST(api->run_steps(&host, 1000) != 0);
