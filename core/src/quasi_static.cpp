@@ -8,7 +8,10 @@
 #include <Eigen/CholmodSupport>
 #endif
 #include <Eigen/Sparse>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 namespace creepdem {
@@ -38,10 +41,31 @@ struct Linearised {
 }  // namespace
 
 #ifdef CREEPDEM_WITH_CHOLMOD
-struct QuasiStaticSolver::Factor : Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> {};
+struct QuasiStaticSolver::Factor : Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> {
+  // Bytes of the factor its symbolic analysis laid out (values and row indices of the supernodes); infinite
+  // when the analysis failed (CHOLMOD says "problem too large" when the fill passes its integer range).
+  double predicted_bytes() {
+    const cholmod_factor* L = m_cholmodFactor;
+    if (!L) return INFINITY;
+    return L->is_super ? double(L->xsize) * sizeof(double) + double(L->ssize) * sizeof(SuiteSparse_long)
+                       : double(cholmod().lnz) * (sizeof(double) + sizeof(int));
+  }
+};
 #else
-struct QuasiStaticSolver::Factor : Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> {};
+struct QuasiStaticSolver::Factor : Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> {
+  double predicted_bytes() { return 0; }  // not predicted: direct_max_dofs alone decides
+};
 #endif
+
+namespace {
+double physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? double(pages) * double(page) : 8e9;
+}
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
 void QuasiStaticSolver::FactorDeleter::operator()(Factor* f) const { delete f; }
 
 QuasiStaticSolver::QuasiStaticSolver(World& world, QuasiStaticOptions options) : w_(world), opt_(options) {}
@@ -67,7 +91,7 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
     stats.cg_error = 0;
     return;
   }
-  if (K.rows() <= opt_.direct_max_dofs) {
+  if (!direct_refused_ && K.rows() <= opt_.direct_max_dofs) {
     stats.direct = true;
     // Preconditioned conjugate gradients with the kept factor.
     const auto pcg = [&](int max_it) {
@@ -99,22 +123,39 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
         pattern_inner_.size() == size_t(K.nonZeros()) &&
         std::equal(pattern_outer_.begin(), pattern_outer_.end(), K.outerIndexPtr()) &&
         std::equal(pattern_inner_.begin(), pattern_inner_.end(), K.innerIndexPtr());
+    const auto t0 = std::chrono::steady_clock::now();
     if (!same_pattern) {
       factor_.reset(new Factor());
 #ifdef CREEPDEM_WITH_CHOLMOD
-      // Fill-reducing ordering by AMD only: CHOLMOD's default may go on to METIS, which draws random numbers
-      // from a stream of its own; AMD is deterministic, so a run resumed from a checkpoint orders (and
-      // rounds) exactly as the uninterrupted run did.
+      // One fill-reducing ordering, chosen by size, never CHOLMOD's default search (which may try its own
+      // nested dissection, with random numbers from a stream of its own): a run resumed from a checkpoint
+      // must order (and round) exactly as the uninterrupted run did. AMD on small systems; on large ones
+      // METIS nested dissection (it reseeds itself at every call), since AMD's fill grows much faster on a
+      // 3D network: the full-fidelity specimen (723,642 unknowns) overflowed CHOLMOD's integer range with AMD.
       factor_->cholmod().nmethods = 1;
-      factor_->cholmod().method[0].ordering = CHOLMOD_AMD;
+      factor_->cholmod().method[0].ordering = K.rows() >= opt_.metis_min_dofs ? CHOLMOD_METIS : CHOLMOD_AMD;
 #endif
       factor_->analyzePattern(K);
+      // A factor too large for the memory is refused before it is allocated; the step goes on by conjugate
+      // gradients (and so do the later ones: K's fill does not shrink as the specimen creeps).
+      const double budget = opt_.direct_max_bytes > 0 ? opt_.direct_max_bytes : 0.5 * physical_memory_bytes();
+      const double bytes = factor_->predicted_bytes();
+      if (bytes > budget) {
+        factor_.reset();
+        direct_refused_ = true;
+        stats.direct = false;
+        stats.factor_bytes = bytes;
+        solve(K, f, dt, pass, q, stats);
+        return;
+      }
       pattern_outer_.assign(K.outerIndexPtr(), K.outerIndexPtr() + K.outerSize() + 1);
       pattern_inner_.assign(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
     }
     factor_->factorize(K);
     factor_rows_ = K.rows();
     ++stats.factorisations;
+    stats.factor_bytes = factor_->predicted_bytes();
+    stats.factor_seconds += seconds_since(t0);
     if (factor_->info() != Eigen::Success) {
       factor_.reset();
       fail("the sparse factorisation failed");
@@ -160,6 +201,8 @@ void accumulate(QuasiStaticStats& into, const QuasiStaticStats& more) {
   into.capped += more.capped;
   into.corrections += more.corrections;
   into.halvings += more.halvings;
+  into.factor_seconds += more.factor_seconds;
+  if (more.factor_bytes > 0) into.factor_bytes = more.factor_bytes;
   into.cg_error = std::max(into.cg_error, more.cg_error);
   into.residual_after = more.residual_after;
   into.load_error = more.load_error;
@@ -479,6 +522,14 @@ QuasiStaticStats QuasiStaticSolver::advance(double dt, const std::vector<WallLoa
     if (s < 1.0) qb *= s, ++stats.capped;
   };
   for (int b = 0; b < nb; ++b) cap(q.segment(6 * b, 6));
+  // A loaded wall can be as loosely held: at the end of an unloading ramp to a 1% seating stress the solve
+  // threw a platen 28.6 m through the quick specimen. The same cap keeps it to a few micrometres, and the
+  // step's corrections and halvings then find its equilibrium.
+  const double wall_cap = opt_.max_step_fraction * mean_radius;
+  for (size_t l = 0; l < loads.size(); ++l) {
+    double& u = q[6 * nb + int(l)];
+    if (std::abs(u) > wall_cap) u = std::copysign(wall_cap, u), ++stats.capped;
+  }
 
   // Commit: move bodies and walls by the solution, with velocities dq/dt, and run the ordinary force loop
   // so every contact law advances its history over dt exactly as in an explicit step.

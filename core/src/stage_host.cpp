@@ -351,6 +351,21 @@ int c_quasi_static_step(void* h, double dt, int wall, double stress, double area
     if (c_interrupted(h)) throw Error("interrupted");  // Ctrl-C / SIGTERM between quasi-static steps
     if (!host.quasi_static) host.quasi_static = std::make_unique<QuasiStaticSolver>(host.world);
     const QuasiStaticStats st = host.quasi_static->step(dt, {WallLoad{wall, stress, area}});
+    // What the linear solver costs is the first thing to know of a large specimen: say it once.
+    if (!host.quasi_static_logged && host.on_log && (st.factor_bytes > 0 || !st.direct)) {
+      host.quasi_static_logged = true;
+      host.on_log(st.direct ? fmt::format("quasi-static: {} unknowns, {} contacts; sparse factor {:.1f} MB, "
+                                          "factorised in {:.2f} s",
+                                          st.dofs, st.contacts, st.factor_bytes / 1e6, st.factor_seconds)
+                            : fmt::format("quasi-static: {} unknowns, {} contacts; conjugate gradients ({}), {} "
+                                          "iterations in the first step",
+                                          st.dofs, st.contacts,
+                                          st.factor_bytes > 0 ? fmt::format("the factor would take {:.1f} MB, above "
+                                                                            "the memory budget",
+                                                                            st.factor_bytes / 1e6)
+                                                              : std::string("above direct_max_dofs"),
+                                          st.cg_iterations));
+    }
     if (stats) stats[0] = st.cg_iterations, stats[1] = st.residual_after, stats[2] = double(st.released);
     host.check_faults();
     return 0;

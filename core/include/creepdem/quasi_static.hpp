@@ -7,8 +7,8 @@
 // the contact would carry if nothing moved (the relaxed force) and b its effective stiffness over dt. Both
 // are measured by calling the contact plugin itself on a copy of the contact's history (no plugin needs to
 // know about this solver). The assembled system K dq = f (6 DOF per body: translation and rotation; one per
-// loaded wall) is solved by a sparse Cholesky factorisation (up to direct_max_dofs unknowns: robust when
-// rattlers and near-free clumps make K badly conditioned) or else by conjugate gradients. The step is then committed through the ordinary force
+// loaded wall) is solved by a sparse Cholesky factorisation (robust when rattlers and near-free clumps make K
+// badly conditioned) when its predicted size fits direct_max_bytes, or else by conjugate gradients. The step is then committed through the ordinary force
 // loop (velocities dq/dt over dt), so the plugins' histories advance exactly as in an explicit run.
 // Unbonded contacts that would pull are released (active set) and the step re-solved.
 #pragma once
@@ -31,8 +31,13 @@ struct WallLoad {
 struct QuasiStaticOptions {
   double cg_tolerance = 1e-9;  // relative residual of the conjugate-gradient solve
   int cg_max_iterations = 20000;
-  // Direct (sparse LDL^T) solve up to this many unknowns; conjugate gradients above (memory of the factor).
-  int direct_max_dofs = 300000;
+  // Direct (sparse Cholesky) solve when the factor, as its symbolic analysis predicts it, takes at most this
+  // many bytes (0: half the machine's physical memory) and K has at most direct_max_dofs unknowns; conjugate
+  // gradients otherwise.
+  double direct_max_bytes = 0;
+  int direct_max_dofs = 20000000;
+  // Fill-reducing ordering of the factor: AMD below this many unknowns, METIS nested dissection from it on.
+  int metis_min_dofs = 100000;
   // Conjugate-gradient iterations, preconditioned by the factor of an earlier step, before refactorising.
   int refactor_iterations = 12;
   // Largest step of one body (soft modes): this fraction of the mean particle radius in translation, and
@@ -67,18 +72,14 @@ struct QuasiStaticStats {
   double cg_error = 0;    // relative residual of the linear solve (either solver)
   bool direct = false;
   int factorisations = 0;  // sparse factorisations this step (0: an earlier factor preconditioned CG)
-  // Solves per step with the unbonded contacts' states updated from the last solution (released when
-  // predicted in tension, taken in when a near pair is predicted to close). 1: a contact's state is the one
-  // it has at the start of the step, and what a change within the step does is left to the corrections. On the
-  // quick creep_validation specimen (3 h, adaptive steps) 1 pass took 16 s and 2 passes 30 s, with end strains
-  // within 0.1% of each other and within 0.4% of 380 fixed 30 s steps at every output time; 3 passes cost
-  // 80 s (the extra passes chase contacts that flicker open and shut).
-  int active_set_passes = 1;
+  int active_set_passes = 1;  // solves taken (see QuasiStaticOptions::active_set_passes)
   size_t dofs = 0, contacts = 0, released = 0;
   size_t closed = 0;  // near pairs or released contacts the step's motion pressed (taken into the active set)
   size_t capped = 0;  // bodies whose step was capped at max_step_fraction (soft modes: rattlers)
   int corrections = 0;  // equilibrium corrections after the step (see residual_tolerance)
   int halvings = 0;     // steps undone and taken as two halves (see reject_tolerance)
+  double factor_bytes = 0;     // size of the newest sparse factor (0: none made this step)
+  double factor_seconds = 0;   // wall time of this step's factorisations (analysis included)
   double residual_after = 0;  // max out-of-balance force on a body after the commit, N (rattlers, slip)
   double load_error = 0;      // largest |force on a loaded wall - its load| after the commit, N
 };
@@ -104,6 +105,7 @@ class QuasiStaticSolver {
   std::unique_ptr<Factor, FactorDeleter> factor_;  // of an earlier step's (or pass's) K
   Eigen::Index factor_rows_ = 0;
   std::vector<int> pattern_outer_, pattern_inner_;  // K's sparsity pattern the factor was analysed for
+  bool direct_refused_ = false;  // the factor was predicted above direct_max_bytes: conjugate gradients from then on
   Eigen::VectorXd last_solution_;  // warm start: creep increments change slowly from step to step
   double last_dt_ = 1;
 };
