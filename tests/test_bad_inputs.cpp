@@ -25,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include "test_files.hpp"
+
 extern char** environ;
 namespace fs = std::filesystem;
 
@@ -39,12 +41,7 @@ struct Outcome {
   std::string out, err;
 };
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test_files::slurp;
 
 // Runs creepdem with stdin from /dev/null and stdout/stderr captured in files of `dir`. posix_spawn, not
 // system(): a shell in between would turn a crash into an exit code and hide the signal. The child's
@@ -405,6 +402,34 @@ std::vector<BadInput> catalogue() {
                {"'fixture_source'", "two stages"}});
   c.push_back({"pipeline_file_missing", "sweep or study", {"validate", "{dir}/no_such_pipeline.yaml"}, "", "",
                {"no_such_pipeline.yaml"}, nullptr, Expect::kUsage});
+
+  // -- the discrepancy section (model criticism on the DEM): its files and curve names are checked up front
+  const auto discrepancy_files = [](const fs::path& dir) {
+    std::ofstream(dir / "m.csv") << "curve,time_s,stress_mpa,temperature_c,strain\n"
+                                    "a,0,0.6,40,1e-4\na,60,0.6,40,2e-4\nb,0,0.8,40,1.3e-4\nb,60,0.8,40,2.6e-4\n";
+    std::ofstream(dir / "base.yaml") << kFixturePipeline;
+  };
+  const std::string d0 = "name: d\ndiscrepancy:\n";
+  c.push_back({"discrepancy_missing_base", "discrepancy", validate(), d0 + "  measured: m.csv\n  calibrate_on: [a]\n",
+               "measured:", {"discrepancy.base is missing"}, discrepancy_files});
+  c.push_back({"discrepancy_measured_unreadable", "discrepancy", validate(),
+               d0 + "  measured: nothing.csv\n  base: base.yaml\n  calibrate_on: [a]\n", "nothing.csv",
+               {"discrepancy.measured", "cannot read"}, discrepancy_files});
+  c.push_back({"discrepancy_unknown_curve", "discrepancy", validate(),
+               d0 + "  measured: m.csv\n  base: base.yaml\n  calibrate_on: [a, c]\n", "calibrate_on",
+               {"'c' is not a curve", "a, b"}, discrepancy_files});
+  c.push_back({"discrepancy_nothing_held_out", "discrepancy", validate(),
+               d0 + "  measured: m.csv\n  base: base.yaml\n  calibrate_on: [a, b]\n", "calibrate_on",
+               {"leave at least one out"}, discrepancy_files});
+  c.push_back({"discrepancy_bad_iterations", "discrepancy", validate(),
+               d0 + "  measured: m.csv\n  base: base.yaml\n  calibrate_on: [a]\n  iterations: 0\n", "iterations",
+               {"discrepancy.iterations", "[1, 20]"}, discrepancy_files});
+  c.push_back({"discrepancy_with_stages", "discrepancy", validate(),
+               d0 + "  measured: m.csv\n  base: base.yaml\n  calibrate_on: [a]\n" + kFixtureStages, "- plugin: fixture_source",
+               {"no 'stages' of its own"}, discrepancy_files});
+  c.push_back({"discrepancy_base_invalid", "discrepancy", validate(),
+               d0 + "  measured: m.csv\n  base: m.csv\n  calibrate_on: [a]\n", "base:",
+               {"discrepancy.base"}, discrepancy_files});
   return c;
 }
 

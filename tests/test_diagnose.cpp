@@ -18,6 +18,8 @@
 
 #include "diagnose_generator.hpp"
 
+#include "test_files.hpp"
+
 using namespace creepdem;
 using test::Effect;
 namespace fs = std::filesystem;
@@ -31,12 +33,7 @@ fs::path scratch_dir(const std::string& name) {
   return p;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test_files::slurp;
 
 // The message of the Error `f` throws ("" if it throws none).
 template <class F>

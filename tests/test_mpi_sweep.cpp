@@ -7,15 +7,12 @@
 #include <fstream>
 #include <sstream>
 
+#include "test_files.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test_files::slurp;
 int sh(const std::string& cmd) {
   BOOST_TEST_MESSAGE("$ " << cmd);
   const int rc = std::system(cmd.c_str());

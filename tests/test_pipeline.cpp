@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "test_files.hpp"
+
 namespace fs = std::filesystem;
 using namespace creepdem;
 
@@ -32,12 +34,7 @@ fs::path write(const std::string& name, const std::string& text) {
   std::ofstream(p) << text;
   return p;
 }
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test_files::slurp;
 // The error message load_pipeline gives for `text` ("" when it loads).
 std::string error_of(const std::string& text, const Overrides& o = {}) {
   const fs::path p = write("bad.yaml", text);

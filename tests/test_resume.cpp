@@ -19,15 +19,12 @@
 #include <sstream>
 #include <thread>
 
+#include "test_files.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test_files::slurp;
 const fs::path kDir = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / "resume";
 
 const char* kPipeline = R"(name: resume_small

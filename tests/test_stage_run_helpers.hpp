@@ -1,5 +1,5 @@
-// Shared by the stage tests of contact_assignment, weibull, loading and postprocess: run a stage plugin by
-// name with SI parameters, read a numeric result back.
+// Shared by the stage tests of contact_assignment, weibull, conversion_calibration, loading and postprocess:
+// run a stage plugin by name with SI parameters, read a numeric result back, compare contact parameters.
 #pragma once
 #include <creepdem/errors.hpp>
 #include <creepdem/plugin_loader.hpp>
@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 #include <variant>
+#include <vector>
 
 namespace test_stage {
 
@@ -46,6 +47,21 @@ inline std::string text_result(const creepdem::StageHost& host, const std::strin
       if (const std::string* s = std::get_if<std::string>(&v)) return *s;
     }
   throw creepdem::Error("no text result '" + key + "'");
+}
+
+// Parameter `name` of each active particle contact between phases a and b over its model's nominal value (set
+// 0): the factor a stage applied to it.
+inline std::vector<double> contact_ratios(const creepdem::World& W, const char* name, int a, int b) {
+  std::vector<double> out;
+  for (size_t k = 0; k < W.pairs.size(); ++k) {
+    if (!(W.pairs.flags[k] & creepdem::kActive) || W.pairs.j[k] < 0) continue;
+    const int pa = W.particles.phase[W.pairs.i[k]], pb = W.particles.phase[W.pairs.j[k]];
+    if (!((pa == a && pb == b) || (pa == b && pb == a))) continue;
+    const auto& m = W.models.at(W.pairs.model[k]);
+    const int idx = creepdem::param_index(*m.info, name);
+    out.push_back(m.params(W.pairs.param_set[k])[idx] / m.params(0)[idx]);
+  }
+  return out;
 }
 
 }  // namespace test_stage

@@ -30,20 +30,8 @@ struct Specimen {
     test_block::fcc_block(host, cells, cells, cells, 1e-3, 2300.0, phase);
     test_stage::run(host, "contact_assignment");
   }
-  // value of parameter `name` of each active particle contact / its nominal (set 0) value, for contacts
-  // between phases a and b.
   std::vector<double> ratios(const char* name, int a, int b) const {
-    const auto& W = host.world;
-    std::vector<double> out;
-    for (size_t k = 0; k < W.pairs.size(); ++k) {
-      if (!(W.pairs.flags[k] & creepdem::kActive) || W.pairs.j[k] < 0) continue;
-      const int pa = W.particles.phase[W.pairs.i[k]], pb = W.particles.phase[W.pairs.j[k]];
-      if (!((pa == a && pb == b) || (pa == b && pb == a))) continue;
-      const auto& m = W.models.at(W.pairs.model[k]);
-      const int idx = creepdem::param_index(*m.info, name);
-      out.push_back(m.params(W.pairs.param_set[k])[idx] / m.params(0)[idx]);
-    }
-    return out;
+    return test_stage::contact_ratios(host.world, name, a, b);
   }
 };
 

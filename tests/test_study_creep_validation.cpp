@@ -11,15 +11,12 @@
 #include <sstream>
 #include <string>
 
+#include "test_files.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test_files::slurp;
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(quick_fidelity_runs_end_to_end) {

@@ -14,15 +14,12 @@
 #include <sstream>
 #include <string>
 
+#include "test_files.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test_files::slurp;
 
 std::string study_name() {
   const auto& suite = boost::unit_test::framework::master_test_suite();

@@ -1,3 +1,4 @@
+#include <creepdem/curves.hpp>
 #include <creepdem/errors.hpp>
 #include <creepdem/pipeline.hpp>
 #include <creepdem/units.hpp>
@@ -15,7 +16,7 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::vector<std::string> kTopKeys = {"name", "description", "settings", "fidelity", "stages",
-                                           "sweep", "studies", "report"};
+                                           "sweep", "studies", "report", "discrepancy"};
 const std::vector<std::string> kSettingsKeys = {"seed", "temperature_c", "fidelity"};
 const std::vector<std::string> kFidelities = {"quick", "default", "full"};
 
@@ -160,6 +161,58 @@ void apply_override(const fs::path& file, YAML::Node& root, const std::string& p
                           file.string(), hint.empty() ? "" : fmt::format(" (did you mean '{}'?)", hint), list(names)));
 }
 
+
+// The `discrepancy:` section: files exist, the calibration curves are curves of the measured file, and at
+// least one curve is left to hold out (the gain is measured there).
+void parse_discrepancy(const fs::path& file, const YAML::Node& d, DiscrepancySpec& out) {
+  if (!d.IsMap())
+    throw Error(fmt::format("{}: 'discrepancy' must be a mapping with measured, base and calibrate_on", at(file, d)));
+  check_keys(file, d, {"measured", "base", "calibrate_on", "iterations", "tolerance"}, "discrepancy");
+  for (const char* key : {"measured", "base", "calibrate_on"})
+    if (!d[key]) throw Error(fmt::format("{}: discrepancy.{} is missing", at(file, d), key));
+  out.present = true;
+  out.measured_text = text_at(file, d["measured"], "discrepancy.measured");
+  out.base_text = text_at(file, d["base"], "discrepancy.base");
+  out.measured = file.parent_path() / out.measured_text;
+  out.base = file.parent_path() / out.base_text;
+  for (const auto& [key, path] : {std::pair{"measured", out.measured}, std::pair{"base", out.base}})
+    if (!fs::is_regular_file(path))
+      throw Error(fmt::format("{}: discrepancy.{}: cannot read {}", at(file, d[key]), key, path.string()));
+  const YAML::Node cal = d["calibrate_on"];
+  if (!cal.IsSequence() || cal.size() == 0)
+    throw Error(fmt::format("{}: discrepancy.calibrate_on must be a non-empty list of curve names", at(file, cal)));
+  for (const auto& c : cal) out.calibrate_on.push_back(text_at(file, c, "discrepancy.calibrate_on entry"));
+  if (d["iterations"]) {
+    const std::string t = scalar_text(d["iterations"]);
+    char* end = nullptr;
+    const long v = std::strtol(t.c_str(), &end, 10);
+    if (t.empty() || *end || v < 1 || v > 20)
+      throw Error(fmt::format("{}: discrepancy.iterations = '{}': expected an integer in [1, 20]", at(file, d["iterations"]), t));
+    out.iterations = int(v);
+  }
+  if (d["tolerance"]) {
+    const std::string t = scalar_text(d["tolerance"]);
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    if (t.empty() || *end || !(v > 0 && v < 1))
+      throw Error(fmt::format("{}: discrepancy.tolerance = '{}': expected a number in (0, 1)", at(file, d["tolerance"]), t));
+    out.tolerance = v;
+  }
+  const auto curves = read_curves(out.measured);
+  std::vector<std::string> names;
+  for (const auto& c : curves) names.push_back(c.name);
+  for (size_t k = 0; k < out.calibrate_on.size(); ++k)
+    if (std::find(names.begin(), names.end(), out.calibrate_on[k]) == names.end())
+      throw Error(fmt::format("{}: discrepancy.calibrate_on: '{}' is not a curve of {} (its curves: {})",
+                              at(file, cal[k]), out.calibrate_on[k], out.measured.string(), list(names)));
+  if (std::all_of(names.begin(), names.end(), [&](const std::string& n) {
+        return std::find(out.calibrate_on.begin(), out.calibrate_on.end(), n) != out.calibrate_on.end();
+      }))
+    throw Error(fmt::format("{}: discrepancy.calibrate_on names every curve of {}: leave at least one out, where "
+                            "the gain is measured",
+                            at(file, cal), out.measured.string()));
+}
+
 }  // namespace
 
 std::pair<std::string, std::string> parse_override(const std::string& arg) {
@@ -244,8 +297,22 @@ Pipeline load_pipeline_checked(const fs::path& file, const PluginRegistry& regis
     }
   }
 
+  if (YAML::Node d = root["discrepancy"]) {
+    parse_discrepancy(file, d, p.discrepancy);
+    // The base pipeline is checked now, at this fidelity and seed, so that a typo there fails before any run.
+    try {
+      load_pipeline(p.discrepancy.base, registry, {{"settings.fidelity", fidelity}});
+    } catch (const Error& e) {
+      throw Error(fmt::format("{}: discrepancy.base: {}", at(file, d["base"]), e.what()));
+    }
+  }
+
   YAML::Node stages = root["stages"];
-  if (!stages && p.studies.empty()) throw Error(fmt::format("{}: missing 'stages' (a list of stage entries)", file.string()));
+  if (stages && p.discrepancy.present)
+    throw Error(fmt::format("{}: a pipeline with 'discrepancy' runs its base pipeline's stages; it has no 'stages' of its own",
+                            at(file, stages)));
+  if (!stages && p.studies.empty() && !p.discrepancy.present)
+    throw Error(fmt::format("{}: missing 'stages' (a list of stage entries)", file.string()));
   if (stages && !stages.IsSequence()) throw Error(fmt::format("{}: 'stages' must be a list", at(file, stages)));
   std::set<std::string> seen;
   for (size_t k = 0; stages && k < stages.size(); ++k) {
@@ -422,6 +489,16 @@ std::string resolved_yaml(const Pipeline& p) {
       for (const auto& v : a.values) e << v;
       e << YAML::EndSeq;
     }
+    e << YAML::EndMap;
+  }
+  if (p.discrepancy.present) {
+    const auto& d = p.discrepancy;
+    e << YAML::Key << "discrepancy" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "measured" << YAML::Value << d.measured_text;
+    e << YAML::Key << "base" << YAML::Value << d.base_text;
+    e << YAML::Key << "calibrate_on" << YAML::Value << YAML::Flow << d.calibrate_on;
+    e << YAML::Key << "iterations" << YAML::Value << d.iterations;
+    e << YAML::Key << "tolerance" << YAML::Value << d.tolerance;
     e << YAML::EndMap;
   }
   if (!p.studies.empty()) {

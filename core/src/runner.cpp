@@ -1,5 +1,6 @@
 #include <creepdem/atomic_file.hpp>
 #include <creepdem/checkpoint.hpp>
+#include <creepdem/discrepancy.hpp>
 #include <creepdem/errors.hpp>
 #include <creepdem/json.hpp>
 #include <creepdem/output_hdf5.hpp>
@@ -37,20 +38,6 @@ std::string hms(double s) {
   const int t = int(s + 0.5);
   return t >= 3600 ? fmt::format("{}h{:02d}m{:02d}s", t / 3600, t / 60 % 60, t % 60)
                    : fmt::format("{}m{:02d}s", t / 60, t % 60);
-}
-
-std::string machine_text() {
-  utsname u{};
-  uname(&u);
-  std::string cpu;
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0) {
-      cpu = line.substr(line.find(':') + 2);
-      break;
-    }
-  return fmt::format("{} {} {}, {} hardware threads, {}", u.sysname, u.release, u.machine,
-                     std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)), cpu.empty() ? "unknown CPU" : cpu);
 }
 
 // Progress on a terminal: one line rewritten in place, at most 4 times a second.
@@ -268,6 +255,21 @@ volatile int* interrupt_flag() { return &g_interrupt; }
 
 std::string build_commit() { return CREEPDEM_GIT_COMMIT; }
 
+std::string machine_text() {
+  utsname u{};
+  uname(&u);
+  std::string cpu;
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  return fmt::format("{} {} {}, {} hardware threads, {}", u.sysname, u.release, u.machine,
+                     std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)), cpu.empty() ? "unknown CPU" : cpu);
+}
+
+
 void ensure_writable_dir(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -307,6 +309,14 @@ RunSummary run_pipeline_file(const fs::path& file, const PluginRegistry& registr
     index += fmt::format("\n  ],\n  \"wall_s\": {}\n}}\n", json::number(rs.wall_s));
     write_text_atomic((rs.out_dir / "summary.json").string(), index);
     write_text_atomic((rs.out_dir / "resolved.yaml").string(), resolved_yaml(p));
+    return rs;
+  }
+
+  if (p.discrepancy.present) {  // model criticism on the DEM (discrepancy.hpp)
+    if (!p.sweep.empty()) throw Error(fmt::format("{}: a discrepancy pipeline cannot have a sweep", p.file.string()));
+    if (ranks::rank() == 0) run_discrepancy(p, registry, options, rs.out_dir);
+    ranks::barrier();
+    rs.wall_s = seconds_since(t0);
     return rs;
   }
 

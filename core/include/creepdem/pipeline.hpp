@@ -13,6 +13,10 @@
 //       params: {binder_ratio: 0.081, mortar_diameter: 1 mm}
 //   sweep:                            # optional: one run per combination
 //     stages.loading.stress: [0.4 MPa, 0.6 MPa, 0.8 MPa]
+//   discrepancy:                      # instead of stages: model criticism on the DEM (discrepancy.hpp)
+//     measured: ../datasets/discrepancy_measured.csv   # curve file, relative to this file
+//     base: creep_validation.yaml                      # the DEM pipeline that simulates each curve
+//     calibrate_on: [c04, c08]                         # curves the extension is calibrated on; others held out
 // Quantities may carry units ("0.6 MPa", "3 h"); they are converted once into the unit the parameter declares.
 #pragma once
 #include <creepdem/plugin_loader.hpp>
@@ -39,6 +43,16 @@ struct SweepAxis {
   std::vector<std::string> values;  // as written
 };
 
+// The `discrepancy:` section (files resolved against the pipeline's folder).
+struct DiscrepancySpec {
+  bool present = false;
+  std::filesystem::path measured, base;
+  std::string measured_text, base_text;  // as written
+  std::vector<std::string> calibrate_on;
+  int iterations = 3;       // DEM calibration runs at most
+  double tolerance = 0.01;  // stop calibrating when the strain scale left is within this of 1
+};
+
 struct Settings;
 
 struct Pipeline {
@@ -50,6 +64,7 @@ struct Pipeline {
   std::vector<StageSpec> stages;
   std::vector<SweepAxis> sweep;
   std::vector<std::string> studies;  // a pipeline of pipelines (paper.yaml): other files, relative to this one
+  DiscrepancySpec discrepancy;
   YAML::Node report;                 // free-form report settings (the paper's numbers to compare with)
   std::vector<std::pair<std::string, std::string>> overrides;  // all applied, in order
 };

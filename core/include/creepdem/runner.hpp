@@ -36,6 +36,9 @@ void ensure_writable_dir(const std::filesystem::path& dir);
 // The git commit the binary was built from ("unknown" outside a checkout).
 std::string build_commit();
 
+// This machine in one line (kernel, architecture, hardware threads, CPU model), for provenance.
+std::string machine_text();
+
 // The SIGINT/SIGTERM flag the runner installs; stages see it through host->interrupted.
 volatile int* interrupt_flag();
 

@@ -1,0 +1,337 @@
+// The model-criticism loop on the DEM (discrepancy.hpp).
+#include <creepdem/atomic_file.hpp>
+#include <creepdem/diagnose.hpp>
+#include <creepdem/discrepancy.hpp>
+#include <creepdem/errors.hpp>
+#include <creepdem/json.hpp>
+#include <fmt/format.h>
+#include <omp.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace creepdem {
+
+namespace fs = std::filesystem;
+
+CurveConditions conditions_of(const Curve& c, const std::string& file) {
+  CurveConditions k;
+  const double peak = *std::max_element(c.stress_mpa.begin(), c.stress_mpa.end());
+  if (!(peak > 0))
+    throw Error(fmt::format("{}: curve '{}' never has a positive stress_mpa: no creep test to simulate", file, c.name));
+  // The load is the median stress of the rows near the peak: a servo's (or a load cell's) scatter leaves the
+  // peak itself a little above the load held.
+  std::vector<double> near;
+  for (double s : c.stress_mpa)
+    if (s >= 0.95 * peak) near.push_back(s);
+  std::nth_element(near.begin(), near.begin() + near.size() / 2, near.end());
+  k.stress_mpa = near[near.size() / 2];
+  k.temperature_c = c.temperature_c.front();
+  // The ramp ends at the first row at (nearly) the full load; the hold ends at the last row at half the load
+  // or more (an unloading ramp goes on from there). The curve has such rows (its largest stress).
+  size_t first_loaded = c.size(), last_loaded = 0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (c.stress_mpa[i] >= 0.95 * peak) first_loaded = std::min(first_loaded, i);
+    if (c.stress_mpa[i] >= 0.5 * peak) last_loaded = i;
+  }
+  const double t0 = c.time_s.front();
+  k.ramp_s = std::max(1.0, c.time_s[first_loaded] - t0);
+  k.hold_s = c.time_s[last_loaded] - t0;
+  k.recovery_s = last_loaded + 1 < c.size() ? c.time_s.back() - c.time_s[last_loaded] : 0.0;
+  return k;
+}
+
+Overrides conditions_overrides(const Curve& m, const std::string& file) {
+  const CurveConditions c = conditions_of(m, file);
+  return {
+      {"settings.temperature_c", fmt::format("{}", c.temperature_c)},
+      {"stages.loading.stress", fmt::format("{} MPa", c.stress_mpa)},
+      {"stages.loading.ramp_time", fmt::format("{} s", c.ramp_s)},
+      {"stages.loading.duration", fmt::format("{} s", std::max(c.hold_s - c.ramp_s, 1.0))},
+      {"stages.loading.recovery", fmt::format("{} s", c.recovery_s)},
+      {"stages.loading.curve", m.name},
+  };
+}
+
+std::vector<Curve> simulate_measured(const std::vector<Curve>& measured, const std::string& measured_file,
+                                     const std::vector<size_t>& which, const fs::path& pipeline,
+                                     const PluginRegistry& registry, const Overrides& extra, const fs::path& out_dir,
+                                     const RunOptions& options) {
+  std::vector<Curve> simulated;
+  for (size_t n = 0; n < which.size(); ++n) {
+    const Curve& m = measured.at(which[n]);
+    Overrides o = extra;
+    const Overrides c = conditions_overrides(m, measured_file);
+    o.insert(o.end(), c.begin(), c.end());
+    const CurveConditions k = conditions_of(m, measured_file);
+    if (!options.quiet)
+      fmt::print(stderr, "  simulating curve {}/{} '{}': {} C, {} MPa, hold {} s, recovery {} s\n", n + 1, which.size(),
+                 m.name, k.temperature_c, k.stress_mpa, k.hold_s, k.recovery_s);
+    RunOptions opt = options;
+    opt.out_dir = out_dir / fmt::format("{:03d}", which[n] + 1);
+    opt.quiet = true;
+    opt.snapshots = false;
+    opt.report = false;
+    try {
+      run_pipeline_file(pipeline, registry, o, opt);
+    } catch (const Error& e) {
+      throw Error(fmt::format("simulating measured curve '{}' with {}: {}", m.name, pipeline.string(), e.what()));
+    }
+    bool found = false;
+    for (auto& s : read_curves(opt.out_dir / "curves.csv"))
+      if (s.name == m.name) simulated.push_back(std::move(s)), found = true;
+    if (!found)
+      throw Error(fmt::format("{}: the run of {} wrote no curve named '{}' (its loading stage must be named "
+                              "'loading' and write the curve named by its 'curve' parameter)",
+                              (opt.out_dir / "curves.csv").string(), pipeline.string(), m.name));
+  }
+  return simulated;
+}
+
+std::vector<double> strain_at(const Curve& s, const std::vector<double>& times) {
+  std::vector<double> out;
+  out.reserve(times.size());
+  for (double t : times) {
+    const auto it = std::lower_bound(s.time_s.begin(), s.time_s.end(), t);
+    if (it == s.time_s.begin()) out.push_back(s.strain.front());
+    else if (it == s.time_s.end()) out.push_back(s.strain.back());
+    else {
+      const size_t i = size_t(it - s.time_s.begin());
+      const double w = (t - s.time_s[i - 1]) / (s.time_s[i] - s.time_s[i - 1]);
+      out.push_back((1 - w) * s.strain[i - 1] + w * s.strain[i]);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Pooled over curves: sum of squares, sum of m s and s^2 (the least-squares scale), samples.
+struct Misfit {
+  double ss = 0, ms = 0, s2 = 0, m2 = 0;
+  size_t n = 0;
+  void add(const Curve& measured, const Curve& simulated) {
+    const auto s = strain_at(simulated, measured.time_s);
+    for (size_t i = 0; i < s.size(); ++i) {
+      const double m = measured.strain[i];
+      ss += (m - s[i]) * (m - s[i]), ms += m * s[i], s2 += s[i] * s[i], m2 += m * m;
+    }
+    n += s.size();
+  }
+  double rmse() const { return n ? std::sqrt(ss / double(n)) : NAN; }
+  double relative() const { return m2 > 0 ? std::sqrt(ss / m2) : NAN; }
+  // The factor on the simulated strains that fits the measured ones best (least squares through 0).
+  double scale() const { return s2 > 0 ? ms / s2 : NAN; }
+};
+
+Misfit misfit(const std::vector<Curve>& measured, const std::vector<size_t>& which, const std::vector<Curve>& sim) {
+  Misfit f;
+  for (size_t n = 0; n < which.size(); ++n) f.add(measured[which[n]], sim[n]);
+  return f;
+}
+
+// The base pipeline with a conversion_calibration stage (factor) right after its contact_assignment stage.
+std::string extended_pipeline_yaml(const fs::path& base, double factor) {
+  YAML::Node root = YAML::LoadFile(base.string());
+  YAML::Node stages = root["stages"];
+  if (!stages || !stages.IsSequence())
+    throw Error(fmt::format("{}: the base pipeline needs a 'stages' list (a DEM creep test)", base.string()));
+  YAML::Node out(YAML::NodeType::Sequence);
+  bool inserted = false;
+  for (const auto& s : stages) {
+    const std::string plugin = s["plugin"] ? s["plugin"].as<std::string>() : "";
+    if (plugin == "conversion_calibration") {
+      YAML::Node copy = YAML::Clone(s);
+      copy["params"]["factor"] = factor;
+      out.push_back(copy);
+      inserted = true;
+      continue;
+    }
+    out.push_back(s);
+    if (plugin == "contact_assignment" && !inserted) {
+      YAML::Node c;
+      c["plugin"] = "conversion_calibration";
+      c["params"]["factor"] = factor;
+      out.push_back(c);
+      inserted = true;
+    }
+  }
+  if (!inserted)
+    throw Error(fmt::format("{}: the base pipeline has no contact_assignment stage to calibrate the conversion of",
+                            base.string()));
+  root["stages"] = out;
+  root["name"] = root["name"] ? root["name"].as<std::string>() + "_extended" : std::string("extended");
+  YAML::Emitter e;
+  e << root;
+  return fmt::format("# {} with its Eq. 1 / Eq. 2 conversion calibrated by creepdem's discrepancy loop\n{}\n",
+                     base.string(), e.c_str());
+}
+
+std::vector<Curve> renamed(std::vector<Curve> curves, const std::string& suffix) {
+  for (auto& c : curves) c.name += suffix;
+  return curves;
+}
+
+}  // namespace
+
+void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const RunOptions& options,
+                     const fs::path& out) {
+  const auto t0 = Clock::now();
+  const auto& spec = p.discrepancy;
+  ensure_writable_dir(out);
+  std::string log_text;
+  auto log = [&](const std::string& line) {
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    log_text += fmt::format("[{:8.2f} s] {}\n", s, line);
+    if (!options.quiet) fmt::print(stderr, "discrepancy: {}\n", line);
+  };
+  const std::string mfile = spec.measured.string();
+  const std::vector<Curve> measured = read_curves(spec.measured);
+  std::vector<size_t> train, held, all;
+  for (size_t k = 0; k < measured.size(); ++k) {
+    all.push_back(k);
+    const bool cal = std::find(spec.calibrate_on.begin(), spec.calibrate_on.end(), measured[k].name) !=
+                     spec.calibrate_on.end();
+    (cal ? train : held).push_back(k);
+  }
+  log(fmt::format("{} measured curves from {}: calibrate on {}, hold out {}", measured.size(), mfile, train.size(),
+                  held.size()));
+  const Overrides inherited = {{"settings.fidelity", p.fidelity}, {"settings.seed", std::to_string(p.seed)}};
+  RunOptions sub = options;
+  size_t dem_runs = 0;
+
+  // 1. The base DEM at every measured curve's conditions.
+  log(fmt::format("base DEM: {} at fidelity {}, seed {}", spec.base.string(), p.fidelity, p.seed));
+  const std::vector<Curve> base = simulate_measured(measured, mfile, all, spec.base, registry, inherited, out / "base", sub);
+  dem_runs += all.size();
+  write_curves(out / "base.csv", base);
+
+  // 2. The diagnosis.
+  const Diagnosis d = diagnose_curves(measured, base, {}, mfile, (out / "base.csv").string());
+  write_diagnosis(d, out / "diagnosis");
+  log(fmt::format("diagnosis: {} (confidence {:.3f}); macro extended model {}{}", d.cause, d.confidence,
+                  d.extended.model, d.gain ? fmt::format(", held-out gain {:.3f}", *d.gain) : std::string()));
+
+  auto pick = [](const std::vector<Curve>& curves, const std::vector<size_t>& which) {
+    std::vector<Curve> out;
+    for (size_t k : which) out.push_back(curves[k]);
+    return out;
+  };
+  const Misfit base_train = misfit(measured, train, pick(base, train));
+  const Misfit base_held = misfit(measured, held, pick(base, held));
+
+  // 3. and 4. The extension, calibrated by DEM runs on the calibration curves, then run on the held-out ones.
+  std::string extension = "none", extension_note;
+  double factor = NAN;
+  std::vector<std::pair<double, double>> iterations;  // factor, scale left over on the calibration curves
+  std::vector<Curve> extended(measured.size());
+  bool have_extended = false;
+  Misfit ext_train, ext_held;
+  if (d.cause == "micro_macro_scaling") {
+    extension = "conversion_calibration";
+    const fs::path ext_file = out / "extended.yaml";
+    write_text_atomic(ext_file.string(), extended_pipeline_yaml(spec.base, 1.0));
+    // Strain goes as 1 / factor in a network of Burger's contacts; the aggregate's linear contacts and the
+    // platens make it not quite so, hence a few secant steps on the calibration curves.
+    double scale = base_train.scale();
+    factor = 1.0 / scale;
+    std::vector<Curve> best;
+    double best_rmse = INFINITY, best_factor = factor;
+    for (int it = 0; it < spec.iterations; ++it) {
+      log(fmt::format("calibration run {}: conversion factor {:.6g} on {} curves", it + 1, factor, train.size()));
+      Overrides o = inherited;
+      o.emplace_back("stages.conversion_calibration.factor", fmt::format("{:.17g}", factor));
+      auto sim = simulate_measured(measured, mfile, train, ext_file, registry, o,
+                                   out / "calibration" / fmt::format("run{}", it + 1), sub);
+      dem_runs += train.size();
+      const Misfit f = misfit(measured, train, sim);
+      scale = f.scale();
+      iterations.emplace_back(factor, scale);
+      log(fmt::format("  RMSE {:.4g} (base {:.4g}); strain scale left {:.5f}", f.rmse(), base_train.rmse(), scale));
+      if (f.rmse() < best_rmse) best_rmse = f.rmse(), best_factor = factor, best = std::move(sim), ext_train = f;
+      if (std::abs(scale - 1) <= spec.tolerance) break;
+      factor /= scale;
+    }
+    factor = best_factor;
+    for (size_t n = 0; n < train.size(); ++n) extended[train[n]] = best[n];
+    write_text_atomic(ext_file.string(), extended_pipeline_yaml(spec.base, factor));
+    log(fmt::format("extended DEM on the {} held-out curves, factor {:.6g}", held.size(), factor));
+    Overrides o = inherited;
+    const auto sim = simulate_measured(measured, mfile, held, ext_file, registry, o, out / "extended", sub);
+    dem_runs += held.size();
+    for (size_t n = 0; n < held.size(); ++n) extended[held[n]] = sim[n];
+    ext_held = misfit(measured, held, sim);
+    have_extended = true;
+  } else if (d.cause == "none") {
+    extension_note = "the base DEM agrees with the measurement within its noise: nothing to extend, no gain claimed";
+  } else {
+    extension_note = fmt::format(
+        "the DEM calibration of the {} extension is not implemented in this loop yet; the diagnosis's macro model "
+        "({}) is what is reported",
+        d.cause, d.extended.model);
+  }
+  if (!extension_note.empty()) log(extension_note);
+  const double gain = have_extended && held.size() ? 1 - ext_held.rmse() / base_held.rmse() : NAN;
+  if (have_extended)
+    log(fmt::format("held-out RMSE: base {:.4g}, extended {:.4g}: gain {:.3f}", base_held.rmse(), ext_held.rmse(), gain));
+
+  // 5. The run folder: curves, summary, log; the report reads them as any run's.
+  std::vector<Curve> rows = renamed(measured, "_measured");
+  for (auto& c : renamed(base, "_base")) rows.push_back(std::move(c));
+  if (have_extended)
+    for (auto& c : renamed(extended, "_extended")) rows.push_back(std::move(c));
+  write_curves(out / "curves.csv", rows);
+
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::vector<std::pair<std::string, std::string>> r;  // key, JSON value
+  auto num = [&](const std::string& k, double v) { r.emplace_back(k, json::number(v)); };
+  auto txt = [&](const std::string& k, const std::string& v) { r.emplace_back(k, json::escape(v)); };
+  txt("discrepancy_cause", d.cause);
+  num("discrepancy_confidence", d.confidence);
+  txt("extension", extension);
+  if (!extension_note.empty()) txt("extension_note", extension_note);
+  num("curves_measured", double(measured.size()));
+  num("curves_calibration", double(train.size()));
+  num("curves_heldout", double(held.size()));
+  num("base_rmse_calibration", base_train.rmse());
+  num("base_rmse_heldout", base_held.rmse());
+  num("base_rmse_relative_heldout", base_held.relative());
+  if (have_extended) {
+    num("conversion_factor", factor);
+    num("calibration_runs", double(iterations.size()));
+    num("extended_rmse_calibration", ext_train.rmse());
+    num("extended_rmse_heldout", ext_held.rmse());
+    num("extended_rmse_relative_heldout", ext_held.relative());
+    num("gain_heldout", gain);
+  }
+  if (d.gain) num("macro_gain_heldout", *d.gain);
+  num("macro_rmse_heldout", d.extended.rmse_heldout);
+  num("noise_abs", d.noise.abs);
+  num("noise_rel", d.noise.rel);
+  num("dem_runs", double(dem_runs));
+  std::string s = "{\n";
+  s += fmt::format("  \"pipeline\": {},\n  \"source\": {},\n  \"seed\": {},\n  \"temperature_c\": {},\n  \"fidelity\": {},\n",
+                   json::escape(p.name), json::escape(p.file.string()), p.seed, json::number(p.temperature_c),
+                   json::escape(p.fidelity));
+  s += "  \"results\": {";
+  for (size_t k = 0; k < r.size(); ++k) s += fmt::format("{}\n    {}: {}", k ? "," : "", json::escape(r[k].first), r[k].second);
+  s += "\n  },\n  \"calibration\": [";
+  for (size_t k = 0; k < iterations.size(); ++k)
+    s += fmt::format("{}\n    {{\"factor\": {}, \"strain_scale_left\": {}}}", k ? "," : "",
+                     json::number(iterations[k].first), json::number(iterations[k].second));
+  s += "\n  ],\n  \"stages\": [],\n";
+  s += fmt::format("  \"provenance\": {{\"creepdem_commit\": {}, \"machine\": {}, \"threads\": {}, \"wall_s\": {}}}\n}}\n",
+                   json::escape(build_commit()), json::escape(machine_text()),
+                   options.threads > 0 ? options.threads : omp_get_max_threads(), json::number(wall));
+  write_text_atomic((out / "summary.json").string(), s);
+  write_text_atomic((out / "resolved.yaml").string(), resolved_yaml(p));
+  log(fmt::format("done in {:.1f} s ({} DEM runs)", wall, dem_runs));
+  write_text_atomic((out / "log.txt").string(), log_text);
+}
+
+}  // namespace creepdem

@@ -1,0 +1,1 @@
+creepdem_add_plugin(conversion_calibration SOURCES conversion_calibration.cpp)

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Makes datasets/discrepancy_measured.csv: SYNTHETIC "laboratory" creep curves for pipelines/discrepancy.yaml.
+#
+# No measured creep curve of the paper's mixture is published (only two creep rates), so the loop is exercised
+# on curves whose fault is known and is the only fault: the loop's own base specimen (quick fidelity, seed 1)
+# at 40 C, 0.4 / 0.6 / 0.8 MPa for 3 h, with its strain multiplied
+# by FACTOR (a packing effect the Eq. 1 / Eq. 2 conversion misses: the true mixture is that much more
+# compliant) and Gaussian noise of NOISE_ABS + NOISE_REL x strain (an LVDT on a specimen), sampled every 60 s
+# (every row of the 10 s loading ramp). No recovery: the base DEM's recovery at a 1% seating stress is not
+# reliable yet (seen: the seed-1 specimen's strain jumping by -1e-3 in one step after unloading at 0.4 and
+# 0.6 MPa), and the loop must be judged on curves the DEM can follow.
+# Run from the project root after building: bash scripts/make_discrepancy_dataset.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+FACTOR=${FACTOR:-1.6}
+# SEED=2 makes the curves of another aggregate arrangement instead: then the measured shape differs from the
+# base DEM's as well (the specimen-to-specimen spread, ~20%), and the diagnosis, which has no cause for that,
+# names a flexible macro model (viscoplastic_flow, seen) rather than the scaling.
+SEED=${SEED:-1}
+NOISE_ABS=${NOISE_ABS:-3e-6}
+NOISE_REL=${NOISE_REL:-0.003}
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+for s in 0.4 0.6 0.8; do
+  name="c${s/./}"  # c04, c06, c08
+  ./build/bin/creepdem run pipelines/creep_validation.yaml --fidelity quick --seed "$SEED" --threads 1 --quiet --no-report \
+    --set "stages.loading.stress=$s MPa" --set stages.loading.ramp_time=10s --set stages.loading.duration=10790s \
+    --set "stages.loading.curve=$name" --out "$out/$name" >/dev/null
+done
+python3 - "$out" "$FACTOR" "$NOISE_ABS" "$NOISE_REL" > datasets/discrepancy_measured.csv <<'PY'
+import csv, random, sys
+out, factor, noise_abs, noise_rel = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
+rng = random.Random(20261218)
+print("curve,time_s,stress_mpa,temperature_c,strain")
+for name in ("c04", "c06", "c08"):
+    rows = list(csv.DictReader(open(f"{out}/{name}/curves.csv")))
+    next_t = 0.0
+    for r in rows:
+        t, stress = float(r["time_s"]), float(r["stress_mpa"])
+        # Every row of the loading ramp (the test's conditions are read from it), else one every 60 s.
+        ramp = t <= 10.0 + 1e-9
+        if t + 1e-9 < next_t and not ramp:
+            continue
+        next_t = t + 60.0
+        e = factor * float(r["strain"])
+        e += rng.gauss(0.0, noise_abs + noise_rel * abs(e))
+        print(f"{name},{t:g},{float(r['stress_mpa']):g},{float(r['temperature_c']):g},{e:.6e}")
+PY
+echo "wrote datasets/discrepancy_measured.csv (seed $SEED, factor $FACTOR, noise $NOISE_ABS + $NOISE_REL x strain)"
