@@ -12,13 +12,16 @@ add_executable(creepdem ${CLI_SOURCES})
 target_link_libraries(creepdem PRIVATE creepdem_core CLI11::CLI11 creepdem_warnings)
 install(TARGETS creepdem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# The commit the binary is built from, for the provenance of every run (configure-time).
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE CREEPDEM_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT CREEPDEM_GIT_COMMIT)
-  set(CREEPDEM_GIT_COMMIT "unknown")
-endif()
-set_source_files_properties(src/runner.cpp PROPERTIES COMPILE_DEFINITIONS "CREEPDEM_GIT_COMMIT=\"${CREEPDEM_GIT_COMMIT}\"")
+# The commit the binary is built from, for the provenance of every run: looked up at every build (not only at
+# configure time, which left the commit of the first configure in every later run's summary).
+set(CREEPDEM_COMMIT_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(CREEPDEM_COMMIT_HEADER ${CREEPDEM_COMMIT_DIR}/creepdem_git_commit.hpp)
+set(CREEPDEM_COMMIT_COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${CREEPDEM_COMMIT_HEADER}
+    -P ${CMAKE_SOURCE_DIR}/cmake/git_commit.cmake)
+execute_process(COMMAND ${CREEPDEM_COMMIT_COMMAND})
+add_custom_target(creepdem_git_commit COMMAND ${CREEPDEM_COMMIT_COMMAND} BYPRODUCTS ${CREEPDEM_COMMIT_HEADER} VERBATIM)
+add_dependencies(creepdem_core creepdem_git_commit)
+target_include_directories(creepdem_core PRIVATE ${CREEPDEM_COMMIT_DIR})
 
 # MPI for sweeps over ranks (optional: without it every run is one rank).
 find_package(nlohmann_json 3 REQUIRED)

@@ -218,9 +218,9 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
                   d.extended.model, d.gain ? fmt::format(", held-out gain {:.3f}", *d.gain) : std::string()));
 
   auto pick = [](const std::vector<Curve>& curves, const std::vector<size_t>& which) {
-    std::vector<Curve> out;
-    for (size_t k : which) out.push_back(curves[k]);
-    return out;
+    std::vector<Curve> picked;
+    for (size_t k : which) picked.push_back(curves[k]);
+    return picked;
   };
   const Misfit base_train = misfit(measured, train, pick(base, train));
   const Misfit base_held = misfit(measured, held, pick(base, held));

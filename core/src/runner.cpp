@@ -19,9 +19,7 @@
 #include <sstream>
 #include <sys/utsname.h>
 
-#ifndef CREEPDEM_GIT_COMMIT
-#define CREEPDEM_GIT_COMMIT "unknown"
-#endif
+#include "creepdem_git_commit.hpp"  // CREEPDEM_GIT_COMMIT, written at build time (cmake/git_commit.cmake)
 
 namespace creepdem {
 namespace fs = std::filesystem;

@@ -29,7 +29,9 @@ function(creepdem_add_fuzzer name)
 endfunction()
 
 # (a) the pipeline reader, over the stage fixtures and the real plugins (built first: the harness loads them).
-creepdem_add_fuzzer(fuzz_pipeline SOURCES ${core_src}/pipeline.cpp ${core_src}/plugin_loader.cpp ${core_src}/units.cpp)
+# pipeline.cpp reads the measured curves a discrepancy section names (curves.cpp).
+creepdem_add_fuzzer(fuzz_pipeline SOURCES ${core_src}/pipeline.cpp ${core_src}/plugin_loader.cpp ${core_src}/units.cpp
+                                  ${core_src}/curves.cpp ${core_src}/atomic_file.cpp)
 get_property(fuzz_plugin_targets GLOBAL PROPERTY CREEPDEM_PLUGIN_TARGETS)
 add_dependencies(fuzz_pipeline creepdem_fixture_source creepdem_fixture_sink ${fuzz_plugin_targets})
 
