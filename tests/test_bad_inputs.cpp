@@ -427,6 +427,9 @@ std::vector<BadInput> catalogue() {
   c.push_back({"discrepancy_with_stages", "discrepancy", validate(),
                d0 + "  measured: m.csv\n  base: base.yaml\n  calibrate_on: [a]\n" + kFixtureStages, "- plugin: fixture_source",
                {"no 'stages' of its own"}, discrepancy_files});
+  c.push_back({"discrepancy_with_sweep", "discrepancy", validate(),
+               d0 + "  measured: m.csv\n  base: base.yaml\n  calibrate_on: [a]\nsweep:\n  settings.seed: [1, 2]\n",
+               "settings.seed", {"cannot have a sweep"}, discrepancy_files});
   c.push_back({"discrepancy_base_invalid", "discrepancy", validate(),
                d0 + "  measured: m.csv\n  base: m.csv\n  calibrate_on: [a]\n", "base:",
                {"discrepancy.base"}, discrepancy_files});

@@ -389,6 +389,9 @@ Pipeline load_pipeline_checked(const fs::path& file, const PluginRegistry& regis
   }
 
   if (YAML::Node sweep = root["sweep"]) {
+    if (p.discrepancy.present)
+      throw Error(fmt::format("{}: a pipeline with 'discrepancy' cannot have a sweep (sweep its base pipeline instead)",
+                              at(file, sweep)));
     if (!sweep.IsMap()) throw Error(fmt::format("{}: 'sweep' must map key paths to lists of values", at(file, sweep)));
     for (const auto& kv : sweep) {
       SweepAxis axis;

@@ -47,8 +47,9 @@ struct QuasiStaticSolver::Factor : Eigen::CholmodSupernodalLLT<Eigen::SparseMatr
   double predicted_bytes() {
     const cholmod_factor* L = m_cholmodFactor;
     if (!L) return INFINITY;
-    return L->is_super ? double(L->xsize) * sizeof(double) + double(L->ssize) * sizeof(SuiteSparse_long)
-                       : double(cholmod().lnz) * (sizeof(double) + sizeof(int));
+    const double index_bytes = L->itype == CHOLMOD_LONG ? sizeof(SuiteSparse_long) : sizeof(int);
+    return L->is_super ? double(L->xsize) * sizeof(double) + double(L->ssize) * index_bytes
+                       : double(cholmod().lnz) * (sizeof(double) + index_bytes);
   }
 };
 #else
@@ -130,8 +131,10 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
       // One fill-reducing ordering, chosen by size, never CHOLMOD's default search (which may try its own
       // nested dissection, with random numbers from a stream of its own): a run resumed from a checkpoint
       // must order (and round) exactly as the uninterrupted run did. AMD on small systems; on large ones
-      // METIS nested dissection (it reseeds itself at every call), since AMD's fill grows much faster on a
-      // 3D network: the full-fidelity specimen (723,642 unknowns) overflowed CHOLMOD's integer range with AMD.
+      // METIS nested dissection, since AMD's fill grows much faster on a 3D network: the full-fidelity
+      // specimen (723,643 unknowns) overflowed CHOLMOD's integer range with AMD; with METIS its factor takes
+      // 9.4 GB. METIS runs with its default (fixed) seed, but bit-identical resume at that size is not tested:
+      // test_resume's specimen is far below metis_min_dofs.
       factor_->cholmod().nmethods = 1;
       factor_->cholmod().method[0].ordering = K.rows() >= opt_.metis_min_dofs ? CHOLMOD_METIS : CHOLMOD_AMD;
 #endif

@@ -267,7 +267,6 @@ std::string machine_text() {
                      std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)), cpu.empty() ? "unknown CPU" : cpu);
 }
 
-
 void ensure_writable_dir(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -311,7 +310,6 @@ RunSummary run_pipeline_file(const fs::path& file, const PluginRegistry& registr
   }
 
   if (p.discrepancy.present) {  // model criticism on the DEM (discrepancy.hpp)
-    if (!p.sweep.empty()) throw Error(fmt::format("{}: a discrepancy pipeline cannot have a sweep", p.file.string()));
     if (ranks::rank() == 0) run_discrepancy(p, registry, options, rs.out_dir);
     ranks::barrier();
     rs.wall_s = seconds_since(t0);
