@@ -56,6 +56,7 @@ BOOST_AUTO_TEST_CASE(the_loop_names_the_scaling_calibrates_it_on_the_dem_and_gai
   BOOST_TEST(diagnosis["cause"].get<std::string>() == "micro_macro_scaling");
   const std::string extended = slurp(out / "extended.yaml");
   BOOST_TEST(extended.find("conversion_calibration") != std::string::npos);
+  BOOST_TEST(extended.find("fidelity: quick") != std::string::npos);  // the factor belongs to the quick specimen
   const std::string validate = "cd " CREEPDEM_SOURCE_DIR " && " + cli + " validate " + (out / "extended.yaml").string() +
                                " > " + log + ".validate 2>&1";
   BOOST_TEST(std::system(validate.c_str()) == 0, slurp(log + ".validate"));

@@ -135,8 +135,9 @@ Misfit misfit(const std::vector<Curve>& measured, const std::vector<size_t>& whi
   return f;
 }
 
-// The base pipeline with a conversion_calibration stage (factor) right after its contact_assignment stage.
-std::string extended_pipeline_yaml(const fs::path& base, double factor) {
+// The base pipeline with a conversion_calibration stage (factor) right after its contact_assignment stage, at
+// the fidelity and seed the factor was calibrated for (another specimen needs its own calibration).
+std::string extended_pipeline_yaml(const fs::path& base, double factor, const Pipeline& p) {
   YAML::Node root = YAML::LoadFile(base.string());
   YAML::Node stages = root["stages"];
   if (!stages || !stages.IsSequence())
@@ -165,11 +166,14 @@ std::string extended_pipeline_yaml(const fs::path& base, double factor) {
     throw Error(fmt::format("{}: the base pipeline has no contact_assignment stage to calibrate the conversion of",
                             base.string()));
   root["stages"] = out;
+  root["settings"]["fidelity"] = p.fidelity;
+  root["settings"]["seed"] = p.seed;
   root["name"] = root["name"] ? root["name"].as<std::string>() + "_extended" : std::string("extended");
   YAML::Emitter e;
   e << root;
-  return fmt::format("# {} with its Eq. 1 / Eq. 2 conversion calibrated by creepdem's discrepancy loop\n{}\n",
-                     base.string(), e.c_str());
+  return fmt::format("# {} with its Eq. 1 / Eq. 2 conversion calibrated by creepdem's discrepancy loop ({}), for\n"
+                     "# this fidelity and seed: the factor belongs to this specimen\n{}\n",
+                     base.string(), p.file.string(), e.c_str());
 }
 
 std::vector<Curve> renamed(std::vector<Curve> curves, const std::string& suffix) {
@@ -235,7 +239,7 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
   if (d.cause == "micro_macro_scaling") {
     extension = "conversion_calibration";
     const fs::path ext_file = out / "extended.yaml";
-    write_text_atomic(ext_file.string(), extended_pipeline_yaml(spec.base, 1.0));
+    write_text_atomic(ext_file.string(), extended_pipeline_yaml(spec.base, 1.0, p));
     // Strain goes as 1 / factor in a network of Burger's contacts; the aggregate's linear contacts and the
     // platens make it not quite so, hence a few secant steps on the calibration curves.
     double scale = base_train.scale();
@@ -259,7 +263,7 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
     }
     factor = best_factor;
     for (size_t n = 0; n < train.size(); ++n) extended[train[n]] = best[n];
-    write_text_atomic(ext_file.string(), extended_pipeline_yaml(spec.base, factor));
+    write_text_atomic(ext_file.string(), extended_pipeline_yaml(spec.base, factor, p));
     log(fmt::format("extended DEM on the {} held-out curves, factor {:.6g}", held.size(), factor));
     Overrides o = inherited;
     const auto sim = simulate_measured(measured, mfile, held, ext_file, registry, o, out / "extended", sub);
