@@ -44,8 +44,7 @@ CurveConditions conditions_of(const Curve& c, const std::string& file) {
   return k;
 }
 
-Overrides conditions_overrides(const Curve& m, const std::string& file) {
-  const CurveConditions c = conditions_of(m, file);
+Overrides conditions_overrides(const Curve& m, const CurveConditions& c) {
   return {
       {"settings.temperature_c", fmt::format("{}", c.temperature_c)},
       {"stages.loading.stress", fmt::format("{} MPa", c.stress_mpa)},
@@ -63,10 +62,10 @@ std::vector<Curve> simulate_measured(const std::vector<Curve>& measured, const s
   std::vector<Curve> simulated;
   for (size_t n = 0; n < which.size(); ++n) {
     const Curve& m = measured.at(which[n]);
-    Overrides o = extra;
-    const Overrides c = conditions_overrides(m, measured_file);
-    o.insert(o.end(), c.begin(), c.end());
     const CurveConditions k = conditions_of(m, measured_file);
+    Overrides o = extra;
+    const Overrides c = conditions_overrides(m, k);
+    o.insert(o.end(), c.begin(), c.end());
     if (!options.quiet)
       fmt::print(stderr, "  simulating curve {}/{} '{}': {} C, {} MPa, hold {} s, recovery {} s\n", n + 1, which.size(),
                  m.name, k.temperature_c, k.stress_mpa, k.hold_s, k.recovery_s);
@@ -265,8 +264,7 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
     for (size_t n = 0; n < train.size(); ++n) extended[train[n]] = best[n];
     write_text_atomic(ext_file.string(), extended_pipeline_yaml(spec.base, factor, p));
     log(fmt::format("extended DEM on the {} held-out curves, factor {:.6g}", held.size(), factor));
-    Overrides o = inherited;
-    const auto sim = simulate_measured(measured, mfile, held, ext_file, registry, o, out / "extended", sub);
+    const auto sim = simulate_measured(measured, mfile, held, ext_file, registry, inherited, out / "extended", sub);
     dem_runs += held.size();
     for (size_t n = 0; n < held.size(); ++n) extended[held[n]] = sim[n];
     ext_held = misfit(measured, held, sim);

@@ -352,7 +352,7 @@ int c_quasi_static_step(void* h, double dt, int wall, double stress, double area
     if (!host.quasi_static) host.quasi_static = std::make_unique<QuasiStaticSolver>(host.world);
     const QuasiStaticStats st = host.quasi_static->step(dt, {WallLoad{wall, stress, area}});
     // What the linear solver costs is the first thing to know of a large specimen: say it once.
-    if (!host.quasi_static_logged && host.on_log && (st.factor_bytes > 0 || !st.direct)) {
+    if (!host.quasi_static_logged && host.on_log && (st.factor_bytes > 0 || (!st.direct && st.cg_iterations > 0))) {
       host.quasi_static_logged = true;
       host.on_log(st.direct ? fmt::format("quasi-static: {} unknowns, {} contacts; sparse factor {:.1f} MB, "
                                           "factorised in {:.2f} s",

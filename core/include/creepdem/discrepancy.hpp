@@ -29,8 +29,8 @@ struct CurveConditions {
 };
 CurveConditions conditions_of(const Curve& c, const std::string& file);
 
-// The overrides that make `pipeline` (its stage named `loading`) run the test of curve c.
-Overrides conditions_overrides(const Curve& c, const std::string& file);
+// The overrides that make a pipeline (its stage named `loading`) run the test of curve c, read as `k`.
+Overrides conditions_overrides(const Curve& c, const CurveConditions& k);
 
 // Runs `pipeline` once per measured curve in `which` (indices), each into out_dir/NNN (NNN: index + 1), with
 // `extra` overrides first; returns the simulated curves, named as the measured ones, in the order of `which`.

@@ -8,8 +8,9 @@
 // are measured by calling the contact plugin itself on a copy of the contact's history (no plugin needs to
 // know about this solver). The assembled system K dq = f (6 DOF per body: translation and rotation; one per
 // loaded wall) is solved by a sparse Cholesky factorisation (robust when rattlers and near-free clumps make K
-// badly conditioned) when its predicted size fits direct_max_bytes, or else by conjugate gradients. The step is then committed through the ordinary force
-// loop (velocities dq/dt over dt), so the plugins' histories advance exactly as in an explicit run.
+// badly conditioned) when its predicted size fits direct_max_bytes, or else by conjugate gradients. The step
+// is then committed through the ordinary force loop (velocities dq/dt over dt), so the plugins' histories
+// advance exactly as in an explicit run.
 // Unbonded contacts that would pull are released (active set) and the step re-solved.
 #pragma once
 #include <creepdem/world.hpp>
