@@ -20,6 +20,9 @@ fidelity:
     stages.gradation.mortar_diameter: 3 mm
   full:
     stages.gradation.mortar_diameter: 1 mm
+    # Each safe point inside the loading stage drops the solver's sparse factor (bit-identical resume), and
+    # at this size one factorisation takes ~10 minutes: the stage checkpoints at its start only.
+    stages.loading.safe_point_samples: 1000000
 stages:
   - plugin: gradation
   - plugin: clumps

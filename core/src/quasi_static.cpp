@@ -51,10 +51,17 @@ struct QuasiStaticSolver::Factor : Eigen::CholmodSupernodalLLT<Eigen::SparseMatr
     return L->is_super ? double(L->xsize) * sizeof(double) + double(L->ssize) * index_bytes
                        : double(cholmod().lnz) * (sizeof(double) + index_bytes);
   }
+  // Flops of one factorisation over flops of one solve with it (forward and back: 4 per entry of L), as the
+  // symbolic analysis counts them: how many preconditioned iterations a factorisation is worth.
+  double factor_over_solve() {
+    const double lnz = cholmod().lnz;
+    return lnz > 0 ? cholmod().fl / (4 * lnz) : 0;
+  }
 };
 #else
 struct QuasiStaticSolver::Factor : Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> {
   double predicted_bytes() { return 0; }  // not predicted: direct_max_dofs alone decides
+  double factor_over_solve() { return 0; }
 };
 #endif
 
@@ -78,9 +85,9 @@ QuasiStaticSolver::QuasiStaticSolver(World& world, QuasiStaticOptions options) :
 // dt; only the geometry and the contact set drift), so the factor of an earlier K is kept and used as the
 // preconditioner of conjugate gradients on the current one: a few iterations instead of a factorisation
 // (11,215 unknowns on the quick specimen: 0.06 s with CHOLMOD and OpenBLAS, 0.36 s with the reference BLAS).
-// When they do not converge within refactor_iterations, K is factorised anew.
+// When they do not converge within refactor_iterations (or more, see patience below), K is factorised anew.
 void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt, int pass,
-                              Eigen::VectorXd& q, QuasiStaticStats& stats) {
+                              bool correction, Eigen::VectorXd& q, QuasiStaticStats& stats) {
   const auto fail = [&](const std::string& how) {
     throw Error(fmt::format("quasi-static step at t = {:.6g} s: the equilibrium solve failed ({}); is part of the "
                             "specimen unsupported?",
@@ -94,10 +101,44 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
   }
   if (!direct_refused_ && K.rows() <= opt_.direct_max_dofs) {
     stats.direct = true;
-    // Preconditioned conjugate gradients with the kept factor.
+    // Preconditioned conjugate gradients with the kept factor. A body that had no contact (or only the one
+    // that has since opened) when the factor was made is held there by the 1e-10 regularisation alone, so
+    // the factor's answer for it is off by up to 1e10 once a contact holds it (seen: a first residual 7e9
+    // times the load, which 300 iterations could not remove). Such bodies are taken out of the factor's part
+    // and preconditioned by their own block of K (an additive preconditioner, still symmetric).
+    std::vector<Eigen::Index> changed;  // first DOF of each body whose stiffness jumped since the factorisation
+    std::vector<Eigen::LDLT<Eigen::MatrixXd>> changed_blocks;
+    const auto group_size = [&](Eigen::Index d) -> Eigen::Index { return d < K.rows() - walls_ ? 6 : 1; };
+    const auto mark_changed = [&] {
+      changed.clear(), changed_blocks.clear();
+      const Eigen::VectorXd kd = K.diagonal();
+      for (Eigen::Index d = 0; d < K.rows(); d += group_size(d)) {
+        bool moved = false;
+        for (Eigen::Index e = d; e < d + group_size(d); ++e) {
+          const double ratio = kd[e] / factor_diag_[e];
+          moved |= !(ratio < opt_.changed_ratio && ratio > 1 / opt_.changed_ratio);
+        }
+        if (moved) {
+          changed.push_back(d);
+          changed_blocks.emplace_back(Eigen::MatrixXd(K.block(d, d, group_size(d), group_size(d))));
+        }
+      }
+    };
+    const auto precondition = [&](const Eigen::VectorXd& r) {
+      if (changed.empty()) return Eigen::VectorXd(factor_->solve(r));
+      Eigen::VectorXd rm = r;
+      for (Eigen::Index d : changed) rm.segment(d, group_size(d)).setZero();
+      Eigen::VectorXd z = factor_->solve(rm);
+      for (size_t c = 0; c < changed.size(); ++c) {
+        const Eigen::Index d = changed[c], g = group_size(d);
+        z.segment(d, g) = changed_blocks[c].solve(r.segment(d, g));
+      }
+      return z;
+    };
     const auto pcg = [&](int max_it) {
-      q = factor_->solve(f);
-      Eigen::VectorXd r = f - K * q, z = factor_->solve(r), p = z, Ap;
+      mark_changed();
+      q = precondition(f);
+      Eigen::VectorXd r = f - K * q, z = precondition(r), p = z, Ap;
       double rz = r.dot(z);
       int it = 0;
       for (; it < max_it && r.norm() > opt_.cg_tolerance * fnorm; ++it) {
@@ -105,7 +146,7 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
         const double alpha = rz / p.dot(Ap);
         q += alpha * p;
         r -= alpha * Ap;
-        z = factor_->solve(r);
+        z = precondition(r);
         const double rz_next = r.dot(z);
         p = z + (rz_next / rz) * p;
         rz = rz_next;
@@ -114,10 +155,18 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
       stats.cg_error = r.norm() / fnorm;
       return q.allFinite() && stats.cg_error <= opt_.cg_tolerance;
     };
+    // How many iterations to give the kept factor before factorising anew: refactor_iterations, or more when a
+    // factorisation costs far more than a solve (large 3D specimens), up to refactor_iterations_max. Counted
+    // in flops, not seconds, so that a rerun makes the same choices.
+    const int patience =
+        std::clamp(int(std::lround(opt_.refactor_effort * factor_over_solve_)), opt_.refactor_iterations,
+                   std::max(opt_.refactor_iterations, opt_.refactor_iterations_max));
     // The kept factor is of a first pass (all contacts). A later pass differs from it by the contacts just
     // released, which takes conjugate gradients more iterations but still far less than a factorisation.
-    if (factor_ && factor_rows_ == K.rows() && pcg(pass == 0 ? opt_.refactor_iterations : 3 * opt_.refactor_iterations))
-      return;
+    if (factor_ && factor_rows_ == K.rows() && pcg(pass == 0 ? patience : 3 * patience)) return;
+    // An equilibrium correction (the instantaneous, elastic K) is a Newton iteration: an inexact solve with the
+    // step's factor does its job, and factorising its K would throw away the factor the next steps need.
+    if (correction && factor_ && factor_rows_ == K.rows() && stats.cg_error <= opt_.correction_tolerance) return;
     // Same sparsity pattern as the kept factor: only the numeric factorisation is redone.
     const bool same_pattern =
         factor_ && factor_rows_ == K.rows() && pattern_outer_.size() == size_t(K.outerSize() + 1) &&
@@ -148,7 +197,7 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
         direct_refused_ = true;
         stats.direct = false;
         stats.factor_bytes = bytes;
-        solve(K, f, dt, pass, q, stats);
+        solve(K, f, dt, pass, correction, q, stats);
         return;
       }
       pattern_outer_.assign(K.outerIndexPtr(), K.outerIndexPtr() + K.outerSize() + 1);
@@ -156,8 +205,11 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
     }
     factor_->factorize(K);
     factor_rows_ = K.rows();
+    factor_diag_ = K.diagonal();
+    factor_over_solve_ = factor_->factor_over_solve();
     ++stats.factorisations;
     stats.factor_bytes = factor_->predicted_bytes();
+    stats.factor_over_solve = factor_over_solve_;
     stats.factor_seconds += seconds_since(t0);
     if (factor_->info() != Eigen::Success) {
       factor_.reset();
@@ -205,7 +257,7 @@ void accumulate(QuasiStaticStats& into, const QuasiStaticStats& more) {
   into.corrections += more.corrections;
   into.halvings += more.halvings;
   into.factor_seconds += more.factor_seconds;
-  if (more.factor_bytes > 0) into.factor_bytes = more.factor_bytes;
+  if (more.factor_bytes > 0) into.factor_bytes = more.factor_bytes, into.factor_over_solve = more.factor_over_solve;
   into.cg_error = std::max(into.cg_error, more.cg_error);
   into.residual_after = more.residual_after;
   into.load_error = more.load_error;
@@ -457,7 +509,13 @@ QuasiStaticStats QuasiStaticSolver::advance(double dt, const std::vector<WallLoa
 
     // A body with no stiff direction (a floating sphere; the specimen's free lateral rigid modes on
     // frictionless platens) would make K singular: tie every DOF to its place with a spring many orders
-    // softer than the contacts, which changes the answer by that ratio only.
+    // softer than the contacts, which changes the answer by that ratio only. Rotations are also tied by
+    // spin_regularisation of their own stiffness: a sphere held by one or two contacts has a free spin whose
+    // direction turns as it moves, and a kept factor that holds it by 1e-10 only is no preconditioner for the
+    // next step's K (seen: the quick specimen factorised 65 times in its 65 steps without safe points; 32
+    // times with this tie and solve's changed-body blocks; twice given 300 iterations). Its end strain moved
+    // by -0.15%, the same for ties of 1e-6 and 1e-4: what changed is that free spins no longer swing up to
+    // the step cap, not a stiffness.
     double mean_t = 0, mean_r = 0;
     int cnt_t = 0, cnt_r = 0;
     for (int d = 0; d < 6 * nb; ++d) {
@@ -466,12 +524,14 @@ QuasiStaticStats QuasiStaticSolver::advance(double dt, const std::vector<WallLoa
     }
     mean_t = cnt_t ? mean_t / cnt_t : 1.0;
     mean_r = cnt_r ? mean_r / cnt_r : 1.0;
-    for (int d = 0; d < 6 * nb; ++d) trip.emplace_back(d, d, 1e-10 * (d % 6 < 3 ? mean_t : mean_r));
+    for (int d = 0; d < 6 * nb; ++d)
+      trip.emplace_back(d, d, d % 6 < 3 ? 1e-10 * mean_t : 1e-10 * mean_r + opt_.spin_regularisation * diag[d]);
     for (size_t l = 0; l < loads.size(); ++l) trip.emplace_back(6 * nb + int(l), 6 * nb + int(l), 1e-10 * mean_t);
     Eigen::SparseMatrix<double> K(ndof, ndof);
     K.setFromTriplets(trip.begin(), trip.end());
 
-    solve(K, f, dt, pass, q, stats);
+    walls_ = Eigen::Index(loads.size());
+    solve(K, f, dt, pass, !advance_time, q, stats);
     stats.contacts = in_use;
     stats.active_set_passes = pass + 1;
     // Active set: an unbonded contact whose predicted normal force is tensile is released, one released or a

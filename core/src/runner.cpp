@@ -115,7 +115,15 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
   };
   ProgressLine progress;
   progress.quiet = opt.quiet;
-  host.on_progress = [&](double f, const std::string& what) { progress.update(f, what); };
+  // A long stage also leaves its progress in the log, at most once a minute, for runs without a terminal.
+  auto last_logged_progress = Clock::now();
+  host.on_progress = [&](double f, const std::string& what) {
+    progress.update(f, what);
+    if (seconds_since(last_logged_progress) >= 60) {
+      last_logged_progress = Clock::now();
+      log(fmt::format("{:.1f}% {}", 100 * f, what));
+    }
+  };
   host.on_log = [&](const std::string& line) { log(line); };
   log(fmt::format("pipeline {} ({}), seed {}, {} C, fidelity {}, {} threads", p.name, p.file.string(), p.seed,
                   p.temperature_c, p.fidelity, threads));

@@ -352,11 +352,13 @@ int c_quasi_static_step(void* h, double dt, int wall, double stress, double area
     if (!host.quasi_static) host.quasi_static = std::make_unique<QuasiStaticSolver>(host.world);
     const QuasiStaticStats st = host.quasi_static->step(dt, {WallLoad{wall, stress, area}});
     // What the linear solver costs is the first thing to know of a large specimen: say it once.
+    const bool announced = host.quasi_static_logged;
     if (!host.quasi_static_logged && host.on_log && (st.factor_bytes > 0 || (!st.direct && st.cg_iterations > 0))) {
       host.quasi_static_logged = true;
       host.on_log(st.direct ? fmt::format("quasi-static: {} unknowns, {} contacts; sparse factor {:.1f} MB, "
-                                          "factorised in {:.2f} s",
-                                          st.dofs, st.contacts, st.factor_bytes / 1e6, st.factor_seconds)
+                                          "factorised in {:.2f} s (its flops: {:.0f} solves with it)",
+                                          st.dofs, st.contacts, st.factor_bytes / 1e6, st.factor_seconds,
+                                          st.factor_over_solve)
                             : fmt::format("quasi-static: {} unknowns, {} contacts; conjugate gradients ({}), {} "
                                           "iterations in the first step",
                                           st.dofs, st.contacts,
@@ -366,6 +368,21 @@ int c_quasi_static_step(void* h, double dt, int wall, double stress, double area
                                                               : std::string("above direct_max_dofs"),
                                           st.cg_iterations));
     }
+    // What the solver spent, summed over the run (summary.json): how often it factorised, corrected and
+    // halved is what decides the wall time of a large specimen. Kept in the results, which a checkpoint holds,
+    // so a resumed run sums on from where it stopped.
+    const auto add_result = [&](const char* key, double v) {
+      for (auto& r : host.results)
+        if (r.first == key) return void(r.second = std::get<double>(r.second) + v);
+      host.results.emplace_back(key, v);
+    };
+    add_result("quasi_static_factorisations", st.factorisations);
+    add_result("quasi_static_corrections", st.corrections);
+    add_result("quasi_static_halvings", st.halvings);
+    add_result("quasi_static_cg_iterations_total", st.cg_iterations);
+    if (st.factorisations > 0 && announced && host.on_log && st.factor_seconds > 60)
+      host.on_log(fmt::format("quasi-static: factorised again at t = {:.6g} s ({} in this step, {:.1f} s)",
+                              host.world.time, st.factorisations, st.factor_seconds));
     if (stats) stats[0] = st.cg_iterations, stats[1] = st.residual_after, stats[2] = double(st.released);
     host.check_faults();
     return 0;

@@ -139,7 +139,7 @@ struct Resume {
 
 struct Loading {
   static constexpr const char* name = "loading";
-  static constexpr const char* version = "1.1.0";
+  static constexpr const char* version = "1.2.0";
   static constexpr const char* summary = "uniaxial compression creep test under a constant platen stress";
   static constexpr const char* reads = "contacts,walls";
   static constexpr const char* writes = "creep_curve";
@@ -177,6 +177,10 @@ struct Loading {
       creepdem::number_param("stress_fault_deviation", "1", 0.25, 1e-6, 1e9,
                              "stop when the platen stress in the hold is off its target by more than this fraction"),
       creepdem::number_param("output_interval", "s", 30.0, 1e-9, 1e9, "sampling interval of the hold/recovery"),
+      creepdem::number_param("safe_point_samples", "1", 1, 1, 1e9,
+                             "quasi-static: samples between the stage's safe points (where a checkpoint may be "
+                             "written); each drops the solver's sparse factor so that a resumed run computes the "
+                             "same numbers, which costs a factorisation: a large specimen wants few"),
       creepdem::text_param("curve", "simulated", "curve name in curves.csv"),
   };
 
@@ -310,7 +314,8 @@ struct Loading {
     const bool can_checkpoint = stepper->resumable() && host_has_checkpoint(api);
     auto safe_point = [&](int phase_index, uint64_t k, double done, double dt_next, double strain, double rate,
                           double since_sample) {
-      if (!can_checkpoint) return;
+      // Every safe_point_samples-th sample (ts counts the samples, and a resumed run restores it).
+      if (!can_checkpoint || ts.size() % uint64_t(ctx.number("safe_point_samples")) != 0) return;
       Resume r;
       r.phase = phase_index, r.k = double(k), r.done = done, r.dt = dt_next, r.strain = strain, r.rate = rate;
       r.since_sample = since_sample, r.t_start = t_start, r.h0 = pl.h0;

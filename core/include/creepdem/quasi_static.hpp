@@ -41,6 +41,19 @@ struct QuasiStaticOptions {
   int metis_min_dofs = 100000;
   // Conjugate-gradient iterations, preconditioned by the factor of an earlier step, before refactorising.
   int refactor_iterations = 12;
+  // ... or more where a factorisation costs more: refactor_effort x (flops of the factorisation / flops of one
+  // solve), up to refactor_iterations_max.
+  double refactor_effort = 0.05;
+  int refactor_iterations_max = 200;
+  // An equilibrium correction is accepted from the kept factor's conjugate gradients once their relative
+  // residual is below this, without factorising its own K.
+  double correction_tolerance = 1e-4;
+  // A body whose diagonal stiffness is this factor above or below the one the kept factor was made with (a
+  // contact opened or closed on a body that had none or only that one) is preconditioned by its own 6 x 6
+  // block of K instead of the factor (see solve).
+  double changed_ratio = 1e3;
+  // Each rotation is also tied to its place by this fraction of its own stiffness (see advance).
+  double spin_regularisation = 1e-4;
   // Largest step of one body (soft modes): this fraction of the mean particle radius in translation, and
   // max_step_rotation radians.
   double max_step_fraction = 0.05;
@@ -81,6 +94,7 @@ struct QuasiStaticStats {
   int halvings = 0;     // steps undone and taken as two halves (see reject_tolerance)
   double factor_bytes = 0;     // size of the newest sparse factor (0: none made this step)
   double factor_seconds = 0;   // wall time of this step's factorisations (analysis included)
+  double factor_over_solve = 0;  // the newest factor's flops / the flops of one solve with it
   double residual_after = 0;  // max out-of-balance force on a body after the commit, N (rattlers, slip)
   double load_error = 0;      // largest |force on a loaded wall - its load| after the commit, N
 };
@@ -95,8 +109,8 @@ class QuasiStaticSolver {
   // One linearised solve and commit over dt; time and step count advance only with advance_time.
   QuasiStaticStats advance(double dt, const std::vector<WallLoad>& loads, bool advance_time, double load);
   QuasiStaticStats step_within(double dt, const std::vector<WallLoad>& loads, double load, int depth);
-  void solve(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt, int pass, Eigen::VectorXd& q,
-             QuasiStaticStats& stats);
+  void solve(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt, int pass, bool correction,
+             Eigen::VectorXd& q, QuasiStaticStats& stats);
   World& w_;
   QuasiStaticOptions opt_;
   struct Factor;                     // the sparse factorisation (CHOLMOD when built with it, else Eigen's)
@@ -105,6 +119,9 @@ class QuasiStaticSolver {
   };
   std::unique_ptr<Factor, FactorDeleter> factor_;  // of an earlier step's (or pass's) K
   Eigen::Index factor_rows_ = 0;
+  Eigen::VectorXd factor_diag_;  // K's diagonal when the kept factor was made
+  double factor_over_solve_ = 0;  // flops of its factorisation / flops of one solve with it
+  Eigen::Index walls_ = 0;       // loaded-wall unknowns at the end of K (one each, after the bodies' six)
   std::vector<int> pattern_outer_, pattern_inner_;  // K's sparsity pattern the factor was analysed for
   bool direct_refused_ = false;  // the factor was predicted above direct_max_bytes: conjugate gradients from then on
   Eigen::VectorXd last_solution_;  // warm start: creep increments change slowly from step to step
