@@ -9,10 +9,33 @@
 # (every row of the 10 s loading ramp). No recovery: the base DEM's recovery at a 1% seating stress is not
 # reliable yet (seen: the seed-1 specimen's strain jumping by -1e-3 in one step after unloading at 0.4 and
 # 0.6 MPa), and the loop must be judged on curves the DEM can follow.
+# EFFECT=stress makes datasets/discrepancy_stress_measured.csv instead (pipelines/discrepancy_stress.yaml): the
+# same specimen with Norton dashpots (burgers_powerlaw, exponent N_HIDDEN = 2 for both dashpots) in its mortar
+# contacts and no factor, i.e. a compliance that grows with the load. Their reference force is the loop's own
+# rule, F_ref = sigma_ref L^2 (sigma_ref: geometric mean of the three loads, L = 2.5 mm the quick specimen's
+# mortar spheres), so that the exponent is the one hidden quantity.
 # Run from the project root after building: bash scripts/make_discrepancy_dataset.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
-FACTOR=${FACTOR:-1.6}
+EFFECT=${EFFECT:-scaling}
+N_HIDDEN=${N_HIDDEN:-2}
+if [ "$EFFECT" = stress ]; then
+  FACTOR=${FACTOR:-1}
+  target=datasets/discrepancy_stress_measured.csv
+  f_ref=$(python3 -c "print(repr((0.4e6 * 0.6e6 * 0.8e6) ** (1 / 3) * 2.5e-3 ** 2))")
+  law="F_ref=$f_ref, n_m=$N_HIDDEN, n_k=$N_HIDDEN"
+  extra=(--set stages.contact_assignment.mortar_mortar_model=burgers_powerlaw
+         --set stages.contact_assignment.aggregate_mortar_model=burgers_powerlaw
+         --set "stages.contact_assignment.mortar_mortar_params=$law"
+         --set "stages.contact_assignment.aggregate_mortar_params=$law")
+elif [ "$EFFECT" = scaling ]; then
+  FACTOR=${FACTOR:-1.6}
+  target=datasets/discrepancy_measured.csv
+  extra=()
+else
+  echo "EFFECT must be scaling or stress, not '$EFFECT'" >&2
+  exit 2
+fi
 # SEED=2 makes the curves of another aggregate arrangement instead: then the measured shape differs from the
 # base DEM's as well (the specimen-to-specimen spread, ~20%), and the diagnosis, which has no cause for that,
 # names a flexible macro model (viscoplastic_flow, seen) rather than the scaling.
@@ -25,9 +48,9 @@ for s in 0.4 0.6 0.8; do
   name="c${s/./}"  # c04, c06, c08
   ./build/bin/creepdem run pipelines/creep_validation.yaml --fidelity quick --seed "$SEED" --threads 1 --quiet --no-report \
     --set "stages.loading.stress=$s MPa" --set stages.loading.ramp_time=10s --set stages.loading.duration=10790s \
-    --set "stages.loading.curve=$name" --out "$out/$name" >/dev/null
+    --set "stages.loading.curve=$name" "${extra[@]}" --out "$out/$name" >/dev/null
 done
-python3 - "$out" "$FACTOR" "$NOISE_ABS" "$NOISE_REL" > datasets/discrepancy_measured.csv <<'PY'
+python3 - "$out" "$FACTOR" "$NOISE_ABS" "$NOISE_REL" > "$out/measured.csv" <<'PY'
 import csv, random, sys
 out, factor, noise_abs, noise_rel = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
 rng = random.Random(20261218)
@@ -46,4 +69,5 @@ for name in ("c04", "c06", "c08"):
         e += rng.gauss(0.0, noise_abs + noise_rel * abs(e))
         print(f"{name},{t:g},{float(r['stress_mpa']):g},{float(r['temperature_c']):g},{e:.6e}")
 PY
-echo "wrote datasets/discrepancy_measured.csv (seed $SEED, factor $FACTOR, noise $NOISE_ABS + $NOISE_REL x strain)"
+mv "$out/measured.csv" "$target"
+echo "wrote $target ($EFFECT, seed $SEED, factor $FACTOR, noise $NOISE_ABS + $NOISE_REL x strain)"

@@ -4,6 +4,10 @@
 // calibrated by DEM runs on the 0.4 and 0.8 MPa curves only, and the held-out 0.6 MPa curve. The loop is not
 // told the factor: it must name micro_macro_scaling, find a conversion factor near 1/1.6 and cut the held-out
 // error of the DEM. Also: the calibrated pipeline it writes validates, and the report draws its figures.
+// Second case, pipelines/discrepancy_stress.yaml: curves made by the DEM with Norton dashpots of exponent 2
+// (datasets/discrepancy_stress_measured.csv, no recovery): the loop must name stress_nonlinearity (not
+// viscoplastic_flow, which needs a recovery to be seen), find the exponent by DEM runs on 0.4 and 0.8 MPa and
+// predict 0.6 MPa better than the base DEM.
 #define BOOST_TEST_MODULE discrepancy_loop
 #include <boost/test/unit_test.hpp>
 #include <nlohmann/json.hpp>
@@ -20,25 +24,31 @@ namespace fs = std::filesystem;
 
 namespace {
 using test_files::slurp;
-}  // namespace
 
-BOOST_AUTO_TEST_CASE(the_loop_names_the_scaling_calibrates_it_on_the_dem_and_gains_on_the_held_out_curve) {
-  const fs::path out = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / "discrepancy_loop";
+// Runs `pipeline` (relative to the source tree) into test_scratch/<name> through the CLI; its summary results.
+nlohmann::json run_loop(const std::string& pipeline, const std::string& name, fs::path& out) {
+  out = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / name;
   fs::remove_all(out);
   fs::create_directories(out.parent_path());
   const std::string log = out.string() + ".log";
-  const std::string cli = CREEPDEM_BINARY_DIR "/bin/creepdem";
-  const std::string cmd = "cd " CREEPDEM_SOURCE_DIR " && " + cli +
-                          " run pipelines/discrepancy.yaml --fidelity quick --threads 1 --quiet --out " + out.string() +
-                          " > " + log + " 2>&1";
-  BOOST_REQUIRE_MESSAGE(std::system(cmd.c_str()) == 0, "discrepancy.yaml failed; see " << log << ":\n" << slurp(log));
-
+  const std::string cmd = "cd " CREEPDEM_SOURCE_DIR " && " CREEPDEM_BINARY_DIR "/bin/creepdem run " + pipeline +
+                          " --fidelity quick --threads 1 --quiet --out " + out.string() + " > " + log + " 2>&1";
+  if (std::system(cmd.c_str()) != 0) BOOST_FAIL(pipeline << " failed; see " << log << ":\n" << slurp(log));
   const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
   const auto& r = summary["results"];
-  BOOST_TEST_MESSAGE("cause " << r["discrepancy_cause"] << ", factor " << r["conversion_factor"] << ", held-out RMSE base "
-                              << r["base_rmse_heldout"] << " extended " << r["extended_rmse_heldout"] << ", gain "
-                              << r["gain_heldout"] << " (macro " << r["macro_gain_heldout"] << "), " << r["dem_runs"]
-                              << " DEM runs");
+  BOOST_TEST_MESSAGE(pipeline << ": cause " << r["discrepancy_cause"] << ", held-out RMSE base " << r["base_rmse_heldout"]
+                              << " extended " << r.value("extended_rmse_heldout", -1.0) << ", gain "
+                              << r.value("gain_heldout", -1.0) << " (macro " << r["macro_gain_heldout"] << "), "
+                              << r["dem_runs"] << " DEM runs");
+  return r;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(the_loop_names_the_scaling_calibrates_it_on_the_dem_and_gains_on_the_held_out_curve) {
+  fs::path out;
+  const auto r = run_loop("pipelines/discrepancy.yaml", "discrepancy_loop", out);
+  const std::string log = out.string() + ".log";
+  const std::string cli = CREEPDEM_BINARY_DIR "/bin/creepdem";
   BOOST_TEST(r["discrepancy_cause"].get<std::string>() == "micro_macro_scaling");
   BOOST_TEST(r["extension"].get<std::string>() == "conversion_calibration");
   BOOST_TEST(r["curves_calibration"].get<double>() == 2.0);
@@ -70,4 +80,21 @@ BOOST_AUTO_TEST_CASE(the_loop_names_the_scaling_calibrates_it_on_the_dem_and_gai
     BOOST_TEST(page.find(fig) != std::string::npos, fig);
     BOOST_TEST(slurp(out / "report" / fig).rfind("\x89PNG", 0) == 0u, fig);
   }
+}
+
+BOOST_AUTO_TEST_CASE(the_loop_names_stress_nonlinearity_finds_the_exponent_on_the_dem_and_gains) {
+  fs::path out;
+  const auto r = run_loop("pipelines/discrepancy_stress.yaml", "discrepancy_stress", out);
+  BOOST_TEST(r["discrepancy_cause"].get<std::string>() == "stress_nonlinearity");
+  BOOST_TEST(r["extension"].get<std::string>() == "burgers_powerlaw");
+  // Exponent 2 hidden; the first guess comes from the measured stress exponent (about 1.36 here).
+  const double n = r["powerlaw_exponent"].get<double>();
+  BOOST_TEST(n > 1.7);
+  BOOST_TEST(n < 2.3);
+  BOOST_TEST(r["gain_heldout"].get<double>() > 0.5);
+  const std::string extended = slurp(out / "extended.yaml");
+  BOOST_TEST(extended.find("burgers_powerlaw") != std::string::npos);
+  const std::string curves = slurp(out / "curves.csv");
+  for (const char* c : {"c06_measured", "c06_base", "c06_extended"})
+    BOOST_TEST(curves.find(std::string("\n") + c + ",") != std::string::npos, c);
 }

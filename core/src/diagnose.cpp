@@ -200,21 +200,32 @@ Diagnosis diagnose_curves(const std::vector<Curve>& measured, const std::vector<
   Diagnosis r;
   r.noise = d.noise, r.samples = n;
   r.measured_label = measured_label, r.simulated_label = simulated_label;
-  const double bic_min = std::min_element(ev.begin(), ev.end(), [](auto& a, auto& b) { return a.bic < b.bic; })->bic;
-  double wsum = 0;
-  for (const auto& e : ev) wsum += std::exp(-0.5 * (e.bic - bic_min));
+  // A cause whose defining evidence the data cannot hold is not a candidate: strain left after unloading
+  // (viscoplastic_flow) needs a curve with a recovery. Without one, a hardening viscoplastic element is just
+  // one more stress-dependent creep term, and it won (seen: DEM curves with Norton dashpots, no recovery,
+  // named viscoplastic_flow over stress_nonlinearity by BIC 16). It is still fitted and listed.
+  const bool any_recovery =
+      std::any_of(d.curves.begin(), d.curves.end(), [](const auto& c) { return c.has_recovery(); });
+  const auto identifiable = [&](size_t k) { return any_recovery || kCauses[k] != std::string("viscoplastic_flow"); };
+  double bic_min = INFINITY, wsum = 0;
+  for (size_t k = 0; k < K; ++k)
+    if (identifiable(k)) bic_min = std::min(bic_min, ev[k].bic);
+  for (size_t k = 0; k < K; ++k)
+    if (identifiable(k)) wsum += std::exp(-0.5 * (ev[k].bic - bic_min));
   size_t best = 0;
   for (size_t k = 0; k < K; ++k) {
     DiagnosisCandidate c;
     c.cause = kCauses[k], c.model = models[k]->name(), c.description = models[k]->description();
     c.parameters = models[k]->parameter_count(d.groups());
     c.chi2 = ev[k].fit.chi2, c.bic = ev[k].bic, c.delta_bic = ev[k].bic - bic_min;
-    c.score = std::exp(-0.5 * c.delta_bic) / wsum;
+    c.score = identifiable(k) ? std::exp(-0.5 * c.delta_bic) / wsum : 0.0;
     c.explained = (ev[0].fit.chi2 - ev[k].fit.chi2) / double(n);
     c.rmse_fit = misfit(*models[k], d, ev[k].fit.value, all).rmse();
     c.rmse_heldout = ev[k].heldout_points ? std::sqrt(ev[k].heldout_sse / double(ev[k].heldout_points)) : kNaN;
     c.fitted = describe_parameters(*models[k], d, ev[k].fit);
-    if (ev[k].bic < ev[best].bic) best = k;
+    if (identifiable(k) && ev[k].bic < ev[best].bic) best = k;
+    if (!identifiable(k))
+      c.description += " [not a candidate here: no curve has a recovery, so strain left after unloading cannot be seen]";
     r.candidates.push_back(std::move(c));
   }
   // Materiality: a statistically clear but tiny effect is still an agreement within the noise.

@@ -5,12 +5,14 @@
 #include <creepdem/errors.hpp>
 #include <creepdem/json.hpp>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <omp.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <sstream>
 
 namespace creepdem {
@@ -134,16 +136,32 @@ Misfit misfit(const std::vector<Curve>& measured, const std::vector<size_t>& whi
   return f;
 }
 
-// The base pipeline with a conversion_calibration stage (factor) right after its contact_assignment stage, at
-// the fidelity and seed the factor was calibrated for (another specimen needs its own calibration).
-std::string extended_pipeline_yaml(const fs::path& base, double factor, const Pipeline& p) {
-  YAML::Node root = YAML::LoadFile(base.string());
+// The extended pipeline as written: the edited base at the fidelity and seed its extension was calibrated for
+// (another specimen needs its own calibration), under a header that says what was changed.
+std::string finish_extended_yaml(YAML::Node root, const Pipeline& p, const fs::path& base, const std::string& what) {
+  root["settings"]["fidelity"] = p.fidelity;
+  root["settings"]["seed"] = p.seed;
+  root["name"] = root["name"] ? root["name"].as<std::string>() + "_extended" : std::string("extended");
+  YAML::Emitter e;
+  e << root;
+  return fmt::format("# {} with {}, calibrated by creepdem's discrepancy loop ({}), for\n"
+                     "# this fidelity and seed: the calibration belongs to this specimen\n{}\n",
+                     base.string(), what, p.file.string(), e.c_str());
+}
+
+YAML::Node base_stages(const YAML::Node& root, const fs::path& base) {
   YAML::Node stages = root["stages"];
   if (!stages || !stages.IsSequence())
     throw Error(fmt::format("{}: the base pipeline needs a 'stages' list (a DEM creep test)", base.string()));
+  return stages;
+}
+
+// The base pipeline with a conversion_calibration stage (factor) right after its contact_assignment stage.
+std::string extended_pipeline_yaml(const fs::path& base, double factor, const Pipeline& p) {
+  YAML::Node root = YAML::LoadFile(base.string());
   YAML::Node out(YAML::NodeType::Sequence);
   bool inserted = false;
-  for (const auto& s : stages) {
+  for (const auto& s : base_stages(root, base)) {
     const std::string plugin = s["plugin"] ? s["plugin"].as<std::string>() : "";
     if (plugin == "conversion_calibration") {
       YAML::Node copy = YAML::Clone(s);
@@ -165,14 +183,72 @@ std::string extended_pipeline_yaml(const fs::path& base, double factor, const Pi
     throw Error(fmt::format("{}: the base pipeline has no contact_assignment stage to calibrate the conversion of",
                             base.string()));
   root["stages"] = out;
-  root["settings"]["fidelity"] = p.fidelity;
-  root["settings"]["seed"] = p.seed;
-  root["name"] = root["name"] ? root["name"].as<std::string>() + "_extended" : std::string("extended");
-  YAML::Emitter e;
-  e << root;
-  return fmt::format("# {} with its Eq. 1 / Eq. 2 conversion calibrated by creepdem's discrepancy loop ({}), for\n"
-                     "# this fidelity and seed: the factor belongs to this specimen\n{}\n",
-                     base.string(), p.file.string(), e.c_str());
+  return finish_extended_yaml(root, p, base, "its Eq. 1 / Eq. 2 conversion scaled by one factor");
+}
+
+// The base pipeline with both mortar pairs on burgers_powerlaw (exponent n for both dashpots, reference force
+// f_ref): its contact_assignment stage's models and extra parameters.
+std::string powerlaw_pipeline_yaml(const fs::path& base, double n, double f_ref, const Pipeline& p) {
+  YAML::Node root = YAML::LoadFile(base.string());
+  bool found = false;
+  for (auto s : base_stages(root, base)) {
+    if (!s["plugin"] || s["plugin"].as<std::string>() != "contact_assignment") continue;
+    found = true;
+    for (const char* pair : {"mortar_mortar", "aggregate_mortar"}) {
+      const std::string model = std::string(pair) + "_model", extra = std::string(pair) + "_params";
+      if (s["params"] && s["params"][model] && s["params"][model].as<std::string>() != "burgers")
+        throw Error(fmt::format("{}: {} is '{}': the stress_nonlinearity extension replaces 'burgers' by "
+                                "'burgers_powerlaw' and cannot extend another law",
+                                base.string(), model, s["params"][model].as<std::string>()));
+      const std::string before = s["params"] && s["params"][extra] ? s["params"][extra].as<std::string>() : "";
+      s["params"][model] = "burgers_powerlaw";
+      s["params"][extra] = (before.empty() ? "" : before + ", ") +
+                           fmt::format("F_ref={:.17g}, n_m={:.17g}, n_k={:.17g}", f_ref, n, n);
+    }
+  }
+  if (!found)
+    throw Error(fmt::format("{}: the base pipeline has no contact_assignment stage whose contact laws to extend",
+                            base.string()));
+  return finish_extended_yaml(root, p, base,
+                              fmt::format("power-law (Norton) dashpots in its mortar contacts (burgers_powerlaw, "
+                                          "F_ref = {:.4g} N)",
+                                          f_ref));
+}
+
+// log(J(high stress) / J(low stress)) of the curves in `which` (the lowest and the highest load among them),
+// each J the mean strain over the last fifth of its hold over its load: how the compliance grows with stress.
+double log_compliance_ratio(const std::vector<Curve>& curves, const std::vector<size_t>& which,
+                            const std::vector<CurveConditions>& k) {
+  size_t lo = which.front(), hi = which.front();
+  for (size_t c : which) {
+    if (k[c].stress_mpa < k[lo].stress_mpa) lo = c;
+    if (k[c].stress_mpa > k[hi].stress_mpa) hi = c;
+  }
+  auto compliance = [&](size_t c) {
+    const Curve& cv = curves[c];
+    const double t_end = cv.time_s.front() + k[c].hold_s, t_from = cv.time_s.front() + 0.8 * k[c].hold_s;
+    double sum = 0;
+    size_t n = 0;
+    for (size_t i = 0; i < cv.size(); ++i)
+      if (cv.time_s[i] >= t_from && cv.time_s[i] <= t_end) sum += cv.strain[i], ++n;
+    return n ? sum / double(n) / k[c].stress_mpa : NAN;
+  };
+  return std::log(compliance(hi) / compliance(lo));
+}
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot read it", file.string()));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Curves simulated for the measured curves `which` (in that order), placed at those indices among `count`.
+std::vector<Curve> placed(const std::vector<Curve>& sim, const std::vector<size_t>& which, size_t count) {
+  std::vector<Curve> out(count);
+  for (size_t n = 0; n < which.size(); ++n) out[which[n]] = sim[n];
+  return out;
 }
 
 std::vector<Curve> renamed(std::vector<Curve> curves, const std::string& suffix) {
@@ -230,11 +306,27 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
 
   // 3. and 4. The extension, calibrated by DEM runs on the calibration curves, then run on the held-out ones.
   std::string extension = "none", extension_note;
-  double factor = NAN;
-  std::vector<std::pair<double, double>> iterations;  // factor, scale left over on the calibration curves
+  double factor = NAN;  // the calibrated parameter: conversion factor, or burgers_powerlaw's exponent n
+  double f_ref = NAN;   // burgers_powerlaw's reference force, N
+  // The calibrated parameter and what is left to match on the calibration curves, per calibration run: the
+  // strain scale (micro_macro_scaling) or the log compliance ratio (stress_nonlinearity).
+  std::vector<std::pair<double, double>> iterations;
   std::vector<Curve> extended(measured.size());
   bool have_extended = false;
   Misfit ext_train, ext_held;
+  // The calibrated extension: its best calibration runs kept, the pipeline written, the held-out curves run.
+  const auto run_extended = [&](const std::vector<Curve>& best_train, const std::string& yaml,
+                                const std::string& what) {
+    for (size_t n = 0; n < train.size(); ++n) extended[train[n]] = best_train[n];
+    write_text_atomic((out / "extended.yaml").string(), yaml);
+    log(fmt::format("extended DEM on the {} held-out curves, {}", held.size(), what));
+    const auto sim = simulate_measured(measured, mfile, held, out / "extended.yaml", registry, inherited,
+                                       out / "extended", sub);
+    dem_runs += held.size();
+    for (size_t n = 0; n < held.size(); ++n) extended[held[n]] = sim[n];
+    ext_held = misfit(measured, held, sim);
+    have_extended = true;
+  };
   if (d.cause == "micro_macro_scaling") {
     extension = "conversion_calibration";
     const fs::path ext_file = out / "extended.yaml";
@@ -261,19 +353,71 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
       factor /= scale;
     }
     factor = best_factor;
-    for (size_t n = 0; n < train.size(); ++n) extended[train[n]] = best[n];
-    write_text_atomic(ext_file.string(), extended_pipeline_yaml(spec.base, factor, p));
-    log(fmt::format("extended DEM on the {} held-out curves, factor {:.6g}", held.size(), factor));
-    const auto sim = simulate_measured(measured, mfile, held, ext_file, registry, inherited, out / "extended", sub);
-    dem_runs += held.size();
-    for (size_t n = 0; n < held.size(); ++n) extended[held[n]] = sim[n];
-    ext_held = misfit(measured, held, sim);
-    have_extended = true;
+    run_extended(best, extended_pipeline_yaml(spec.base, factor, p), fmt::format("factor {:.6g}", factor));
+  } else if (d.cause == "stress_nonlinearity") {
+    // Norton dashpots whose viscosities are the Table 2 ones at the reference force F_ref = sigma_ref L^2 (a
+    // contact's share of the load at the geometric mean sigma_ref of the measured loads, L the mortar sphere
+    // size): one exponent n for both dashpots, found by secant steps on how the compliance grows from the
+    // lowest to the highest calibration load (its log ratio, measured minus simulated).
+    extension = "burgers_powerlaw";
+    std::vector<CurveConditions> k;
+    double log_load = 0;
+    for (const Curve& m : measured) k.push_back(conditions_of(m, mfile)), log_load += std::log(k.back().stress_mpa);
+    const double sigma_ref = 1e6 * std::exp(log_load / double(measured.size()));
+    const auto base_summary = nlohmann::json::parse(read_text(out / "base" / fmt::format("{:03d}", 1) / "summary.json"));
+    const double L = base_summary["results"].value("mortar_diameter_m", NAN);
+    size_t lo = train.front(), hi = train.front();
+    for (size_t c : train) {
+      if (k[c].stress_mpa < k[lo].stress_mpa) lo = c;
+      if (k[c].stress_mpa > k[hi].stress_mpa) hi = c;
+    }
+    if (!(L > 0) || k[hi].stress_mpa <= k[lo].stress_mpa * 1.05) {
+      extension = "none";
+      extension_note = !(L > 0) ? "the base run reports no mortar_diameter_m: no reference force for burgers_powerlaw"
+                                : "the calibration curves need two loads at least 5% apart to calibrate a stress exponent";
+    } else {
+      f_ref = sigma_ref * L * L;
+      const double target = log_compliance_ratio(measured, train, k);
+      const auto left = [&](const std::vector<Curve>& sim) {
+        return target - log_compliance_ratio(placed(sim, train, measured.size()), train, k);
+      };
+      const fs::path ext_file = out / "extended.yaml";
+      // First guess from the diagnosis: the measured d ln J / d ln stress beyond the base DEM's, all of it put
+      // on the dashpots (J ~ stress^(n - 1) where viscous flow dominates); the secant steps correct the rest.
+      const auto stat = [&](const std::string& key) {
+        for (const auto& st : d.statistics)
+          if (st.key == key) return st.value;
+        return 0.0;
+      };
+      const double excess = stat("stress_exponent") - stat("stress_exponent_simulated");
+      double n_prev = 1, g_prev = left(pick(base, train)), n = std::clamp(1 + excess, 1.1, 10.0);
+      std::vector<Curve> best;
+      double best_rmse = INFINITY, best_n = 1;
+      for (int it = 0; it < spec.iterations; ++it) {
+        log(fmt::format("calibration run {}: burgers_powerlaw n = {:.6g}, F_ref = {:.4g} N on {} curves", it + 1, n,
+                        f_ref, train.size()));
+        write_text_atomic(ext_file.string(), powerlaw_pipeline_yaml(spec.base, n, f_ref, p));
+        auto sim = simulate_measured(measured, mfile, train, ext_file, registry, inherited,
+                                     out / "calibration" / fmt::format("run{}", it + 1), sub);
+        dem_runs += train.size();
+        const Misfit f = misfit(measured, train, sim);
+        const double g = left(sim);
+        iterations.emplace_back(n, g);
+        log(fmt::format("  RMSE {:.4g} (base {:.4g}); log compliance ratio left {:.5f}", f.rmse(), base_train.rmse(), g));
+        if (f.rmse() < best_rmse) best_rmse = f.rmse(), best_n = n, best = std::move(sim), ext_train = f;
+        if (std::abs(g) <= spec.tolerance || g == g_prev) break;
+        const double next = std::clamp(n - g * (n - n_prev) / (g - g_prev), 1.0, 10.0);
+        n_prev = n, g_prev = g, n = next;
+      }
+      factor = best_n;
+      run_extended(best, powerlaw_pipeline_yaml(spec.base, best_n, f_ref, p), fmt::format("n = {:.6g}", best_n));
+    }
   } else if (d.cause == "none") {
     extension_note = "the base DEM agrees with the measurement within its noise: nothing to extend, no gain claimed";
   } else {
     extension_note = fmt::format(
-        "the DEM calibration of the {} extension is not implemented in this loop yet; the diagnosis's macro model "
+        "the DEM calibration of the {} extension is not implemented in this loop yet (it is for "
+        "micro_macro_scaling and stress_nonlinearity); the diagnosis's macro model "
         "({}) is what is reported",
         d.cause, d.extended.model);
   }
@@ -304,7 +448,8 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
   num("base_rmse_heldout", base_held.rmse());
   num("base_rmse_relative_heldout", base_held.relative());
   if (have_extended) {
-    num("conversion_factor", factor);
+    num(extension == "burgers_powerlaw" ? "powerlaw_exponent" : "conversion_factor", factor);
+    if (extension == "burgers_powerlaw") num("powerlaw_reference_force_n", f_ref);
     num("calibration_runs", double(iterations.size()));
     num("extended_rmse_calibration", ext_train.rmse());
     num("extended_rmse_heldout", ext_held.rmse());
@@ -324,8 +469,11 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
   for (size_t k = 0; k < r.size(); ++k) s += fmt::format("{}\n    {}: {}", k ? "," : "", json::escape(r[k].first), r[k].second);
   s += "\n  },\n  \"calibration\": [";
   for (size_t k = 0; k < iterations.size(); ++k)
-    s += fmt::format("{}\n    {{\"factor\": {}, \"strain_scale_left\": {}}}", k ? "," : "",
-                     json::number(iterations[k].first), json::number(iterations[k].second));
+    s += extension == "burgers_powerlaw"
+             ? fmt::format("{}\n    {{\"n\": {}, \"log_compliance_ratio_left\": {}}}", k ? "," : "",
+                           json::number(iterations[k].first), json::number(iterations[k].second))
+             : fmt::format("{}\n    {{\"factor\": {}, \"strain_scale_left\": {}}}", k ? "," : "",
+                           json::number(iterations[k].first), json::number(iterations[k].second));
   s += "\n  ],\n  \"stages\": [],\n";
   s += fmt::format("  \"provenance\": {{\"creepdem_commit\": {}, \"machine\": {}, \"threads\": {}, \"wall_s\": {}}}\n}}\n",
                    json::escape(build_commit()), json::escape(machine_text()),

@@ -16,8 +16,10 @@
 //                      quasi-static solver cannot yet handle the lateral rigid-body modes that leaves.
 //                      wall_model: linear keeps the preparation's wall overlaps as preload.
 // The law of each pair is a TEXT parameter (e.g. mortar_mortar_model: burgers). The stage derives parameters
-// for `burgers` (the two mortar pairs), `linear` (every pair) and `platen` (walls); for any other contact plugin,
-// or to change a derived value, give them as "<pair>_params: key=value, ..." (SI), passed to the plugin as is.
+// for `burgers` and its extensions `burgers_*` (the two mortar pairs: the ten Burger's parameters, which every
+// extension takes; its own, e.g. n_m of burgers_powerlaw, are given as below), `linear` (every pair) and
+// `platen` (walls); for any other contact plugin, or to change a derived value, give them as
+// "<pair>_params: key=value, ..." (SI), passed to the plugin as is.
 //
 // Bond slip: the bonds start stress-free (F_n = 0), so with PFC's rule (slip at friction |F_n|) every bond
 // would begin with no shear strength at all and the specimen would be a frictionless heap held by normal
@@ -66,7 +68,8 @@ std::optional<kv::List> derive(const std::string& model, Pair pair, const Inputs
   std::string model_for_rules = model;  // `platen` takes the wall values of `linear`
   const micro::BurgersMicro mm = micro::mortar_mortar(in.macro, in.L, in.nu_m);
   const micro::BurgersMicro am = micro::aggregate_mortar(in.macro, in.L, in.nu_eq2, in.E_a, in.nu_a);
-  if (model == "burgers" && (pair == kMortarMortar || pair == kAggregateMortar)) {
+  const bool burgers_family = model == "burgers" || model.rfind("burgers_", 0) == 0;
+  if (burgers_family && (pair == kMortarMortar || pair == kAggregateMortar)) {
     const micro::BurgersMicro& b = pair == kMortarMortar ? mm : am;
     return kv::List{{"k_mn", b.k_mn},     {"c_mn", b.c_mn},     {"k_kn", b.k_kn},
                     {"c_kn", b.c_kn},     {"k_ms", b.k_ms},     {"c_ms", b.c_ms},
@@ -135,7 +138,7 @@ double mortar_diameter(const StageContext& ctx) {
 
 struct ContactAssignment {
   static constexpr const char* name = "contact_assignment";
-  static constexpr const char* version = "1.0.0";
+  static constexpr const char* version = "1.1.0";
   static constexpr const char* summary =
       "contact laws per phase pair from the mortar's Burger's parameters (Eq. 1, 2), then bonds the specimen";
   static constexpr const char* reads = "packing";
@@ -207,7 +210,7 @@ struct ContactAssignment {
         if (ctx.api->add_contact_model(ctx.h, plugin.c_str(), 0, nullptr, nullptr) < 0)
           why = ctx.api->last_error(ctx.h);
         throw StageError(pair + "_model '" + plugin + "' (" + why + "): this stage derives parameters only for " +
-                         "'burgers' (mortar pairs), 'linear' (every pair) and 'platen' (walls); for others give " +
+                         "'burgers' and 'burgers_*' (mortar pairs), 'linear' (every pair) and 'platen' (walls); for others give " +
                          "them as " + pair + "_params: \"key=value, ...\" (SI)");
       }
       try {

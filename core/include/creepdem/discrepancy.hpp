@@ -4,7 +4,11 @@
 //  1. base: the base pipeline simulates every measured curve at its conditions (temperature, load, hold,
 //     recovery: overrides of settings.temperature_c and of the stage named `loading`);
 //  2. diagnosis of the measured against the base curves (diagnose.hpp): the cause;
-//  3. the extension that cause calls for, calibrated by DEM runs on the curves named in `calibrate_on` only;
+//  3. the extension that cause calls for, calibrated by DEM runs on the curves named in `calibrate_on` only:
+//     micro_macro_scaling: a conversion_calibration stage, its factor by secant steps on the strain scale;
+//     stress_nonlinearity: burgers_powerlaw in the mortar contacts, its exponent by secant steps on the log
+//     ratio of the compliances at the highest and lowest calibration loads (pipelines/discrepancy_stress.yaml);
+//     the other causes: not yet (the diagnosis's macro model is reported);
 //  4. a new DEM run of the extended pipeline on the curves held out;
 //  5. the gain: 1 - RMSE(extended DEM, held out) / RMSE(base DEM, held out), with the macro model's gain of
 //     the diagnosis beside it.
