@@ -6,9 +6,10 @@
 # at 40 C, 0.4 / 0.6 / 0.8 MPa for 3 h, with its strain multiplied
 # by FACTOR (a packing effect the Eq. 1 / Eq. 2 conversion misses: the true mixture is that much more
 # compliant) and Gaussian noise of NOISE_ABS + NOISE_REL x strain (an LVDT on a specimen), sampled every 60 s
-# (every row of the 10 s loading ramp). No recovery: the base DEM's recovery at a 1% seating stress is not
-# reliable yet (seen: the seed-1 specimen's strain jumping by -1e-3 in one step after unloading at 0.4 and
-# 0.6 MPa), and the loop must be judged on curves the DEM can follow.
+# (every row of the 10 s loading ramp). No recovery: when these curves were made the base DEM's recovery at a
+# 1% seating stress was not reliable (the seed-1 specimen's strain jumping by -1e-3 in one step after
+# unloading at 0.4 and 0.6 MPa; fixed since, tests/test_recovery_unloading.cpp), and the committed curves are
+# kept as they were.
 # EFFECT=stress makes datasets/discrepancy_stress_measured.csv instead (pipelines/discrepancy_stress.yaml): the
 # same specimen with Norton dashpots (burgers_powerlaw, exponent N_HIDDEN = 2 for both dashpots) in its mortar
 # contacts and no factor, i.e. a compliance that grows with the load. Their reference force is the loop's own
