@@ -10,6 +10,8 @@
 # 1% seating stress was not reliable (the seed-1 specimen's strain jumping by -1e-3 in one step after
 # unloading at 0.4 and 0.6 MPa; fixed since, tests/test_recovery_unloading.cpp), and the committed curves are
 # kept as they were.
+# EFFECT=damage makes datasets/discrepancy_damage_measured.csv (pipelines/discrepancy_damage.yaml) likewise
+# with damaging contacts (burgers_damage, damage_rate A_HIDDEN = 6e-5 1/s).
 # EFFECT=stress makes datasets/discrepancy_stress_measured.csv instead (pipelines/discrepancy_stress.yaml): the
 # same specimen with Norton dashpots (burgers_powerlaw, exponent N_HIDDEN = 2 for both dashpots) in its mortar
 # contacts and no factor, i.e. a compliance that grows with the load. Their reference force is the loop's own
@@ -20,21 +22,32 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 EFFECT=${EFFECT:-scaling}
 N_HIDDEN=${N_HIDDEN:-2}
+A_HIDDEN=${A_HIDDEN:-6e-5}
+# The reference force of the Burger's extensions: the loop's rule sigma_ref L^2 for the three loads, L = 2.5 mm.
+f_ref=$(python3 -c "print(repr((0.4e6 * 0.6e6 * 0.8e6) ** (1 / 3) * 2.5e-3 ** 2))")
+# Both mortar contact pairs on the Burger's extension $1 with its own parameters $2.
+extension() {
+  extra=(--set "stages.contact_assignment.mortar_mortar_model=$1"
+         --set "stages.contact_assignment.aggregate_mortar_model=$1"
+         --set "stages.contact_assignment.mortar_mortar_params=$2"
+         --set "stages.contact_assignment.aggregate_mortar_params=$2")
+}
 if [ "$EFFECT" = stress ]; then
   FACTOR=${FACTOR:-1}
   target=datasets/discrepancy_stress_measured.csv
-  f_ref=$(python3 -c "print(repr((0.4e6 * 0.6e6 * 0.8e6) ** (1 / 3) * 2.5e-3 ** 2))")
-  law="F_ref=$f_ref, n_m=$N_HIDDEN, n_k=$N_HIDDEN"
-  extra=(--set stages.contact_assignment.mortar_mortar_model=burgers_powerlaw
-         --set stages.contact_assignment.aggregate_mortar_model=burgers_powerlaw
-         --set "stages.contact_assignment.mortar_mortar_params=$law"
-         --set "stages.contact_assignment.aggregate_mortar_params=$law")
+  extension burgers_powerlaw "F_ref=$f_ref, n_m=$N_HIDDEN, n_k=$N_HIDDEN"
+elif [ "$EFFECT" = damage ]; then
+  # Tertiary creep: burgers_damage (Kachanov, exponent r = 2) with damage_rate A_HIDDEN and the same reference
+  # force. A = 6e-5 1/s accelerates the last hour; 1.2e-4 ruptures the specimen before 3 h (seen).
+  FACTOR=${FACTOR:-1}
+  target=datasets/discrepancy_damage_measured.csv
+  extension burgers_damage "F_ref=$f_ref, damage_rate=$A_HIDDEN, r=2"
 elif [ "$EFFECT" = scaling ]; then
   FACTOR=${FACTOR:-1.6}
   target=datasets/discrepancy_measured.csv
   extra=()
 else
-  echo "EFFECT must be scaling or stress, not '$EFFECT'" >&2
+  echo "EFFECT must be scaling, stress or damage, not '$EFFECT'" >&2
   exit 2
 fi
 # SEED=2 makes the curves of another aggregate arrangement instead: then the measured shape differs from the

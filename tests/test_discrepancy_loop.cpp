@@ -98,3 +98,18 @@ BOOST_AUTO_TEST_CASE(the_loop_names_stress_nonlinearity_finds_the_exponent_on_th
   for (const char* c : {"c06_measured", "c06_base", "c06_extended"})
     BOOST_TEST(curves.find(std::string("\n") + c + ",") != std::string::npos, c);
 }
+
+// Third case, pipelines/discrepancy_damage.yaml: curves made by the DEM with Kachanov damage (damage_rate 6e-5
+// 1/s) in its mortar contacts: the loop must name tertiary_damage and find the rate by DEM runs (one overshoot
+// ruptures the specimen, which the bracket must survive) and gain on 0.6 MPa.
+BOOST_AUTO_TEST_CASE(the_loop_names_tertiary_damage_finds_the_rate_on_the_dem_and_gains) {
+  fs::path out;
+  const auto r = run_loop("pipelines/discrepancy_damage.yaml", "discrepancy_damage", out);
+  BOOST_TEST(r["discrepancy_cause"].get<std::string>() == "tertiary_damage");
+  BOOST_TEST(r["extension"].get<std::string>() == "burgers_damage");
+  const double rate = r["damage_rate_per_s"].get<double>();
+  BOOST_TEST(rate > 4.5e-5);
+  BOOST_TEST(rate < 7.5e-5);
+  BOOST_TEST(r["gain_heldout"].get<double>() > 0.5);
+  BOOST_TEST(slurp(out / "extended.yaml").find("burgers_damage") != std::string::npos);
+}

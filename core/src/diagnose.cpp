@@ -277,7 +277,7 @@ Diagnosis diagnose_curves(const std::vector<Curve>& measured, const std::vector<
            "RMS(simulated - trend) / the simulated scatter (about 1: the trend is right)");
   size_t runner = chosen == 0 ? 1 : 0;  // the best candidate other than the chosen one
   for (size_t k = 0; k < K; ++k)
-    if (k != chosen && ev[k].bic < ev[runner].bic) runner = k;
+    if (k != chosen && identifiable(k) && ev[k].bic < ev[runner].bic) runner = k;
   r.evidence.push_back(fmt::format("noise from second differences of {} samples: sd^2 = {:.3g}^2 + ({:.3g} strain)^2",
                                    d.noise.samples, d.noise.abs, d.noise.rel));
   r.evidence.push_back(fmt::format("the simulation misses the measurement by RMSE {:.4g} strain ({:.1f}% of the "

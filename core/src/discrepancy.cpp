@@ -186,37 +186,44 @@ std::string extended_pipeline_yaml(const fs::path& base, double factor, const Pi
   return finish_extended_yaml(root, p, base, "its Eq. 1 / Eq. 2 conversion scaled by one factor");
 }
 
-// The base pipeline with both mortar pairs on burgers_powerlaw (exponent n for both dashpots, reference force
-// f_ref): its contact_assignment stage's models and extra parameters.
-std::string powerlaw_pipeline_yaml(const fs::path& base, double n, double f_ref, const Pipeline& p) {
+// The base pipeline with both mortar pairs on the Burger's extension `model` (its own parameters `law`, as
+// key=value text): its contact_assignment stage's models and extra parameters.
+std::string burgers_extension_yaml(const fs::path& base, const std::string& model, const std::string& law,
+                                   const std::string& what, const Pipeline& p) {
   YAML::Node root = YAML::LoadFile(base.string());
   bool found = false;
   for (auto s : base_stages(root, base)) {
     if (!s["plugin"] || s["plugin"].as<std::string>() != "contact_assignment") continue;
     found = true;
     for (const char* pair : {"mortar_mortar", "aggregate_mortar"}) {
-      const std::string model = std::string(pair) + "_model", extra = std::string(pair) + "_params";
-      if (s["params"] && s["params"][model] && s["params"][model].as<std::string>() != "burgers")
-        throw Error(fmt::format("{}: {} is '{}': the stress_nonlinearity extension replaces 'burgers' by "
-                                "'burgers_powerlaw' and cannot extend another law",
-                                base.string(), model, s["params"][model].as<std::string>()));
+      const std::string key = std::string(pair) + "_model", extra = std::string(pair) + "_params";
+      if (s["params"] && s["params"][key] && s["params"][key].as<std::string>() != "burgers")
+        throw Error(fmt::format("{}: {} is '{}': the extension replaces 'burgers' by '{}' and cannot extend another "
+                                "law",
+                                base.string(), key, s["params"][key].as<std::string>(), model));
       const std::string before = s["params"] && s["params"][extra] ? s["params"][extra].as<std::string>() : "";
-      s["params"][model] = "burgers_powerlaw";
-      s["params"][extra] = (before.empty() ? "" : before + ", ") +
-                           fmt::format("F_ref={:.17g}, n_m={:.17g}, n_k={:.17g}", f_ref, n, n);
+      s["params"][key] = model;
+      s["params"][extra] = (before.empty() ? "" : before + ", ") + law;
     }
   }
   if (!found)
     throw Error(fmt::format("{}: the base pipeline has no contact_assignment stage whose contact laws to extend",
                             base.string()));
-  return finish_extended_yaml(root, p, base,
-                              fmt::format("power-law (Norton) dashpots in its mortar contacts (burgers_powerlaw, "
-                                          "F_ref = {:.4g} N)",
-                                          f_ref));
+  return finish_extended_yaml(root, p, base, fmt::format("{} in its mortar contacts ({})", model, what));
+}
+
+// A curve's compliance late in its hold: the mean strain over the last fifth of the hold over the load.
+double late_compliance(const Curve& cv, const CurveConditions& k) {
+  const double t_end = cv.time_s.front() + k.hold_s, t_from = cv.time_s.front() + 0.8 * k.hold_s;
+  double sum = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < cv.size(); ++i)
+    if (cv.time_s[i] >= t_from && cv.time_s[i] <= t_end) sum += cv.strain[i], ++n;
+  return n ? sum / double(n) / k.stress_mpa : NAN;
 }
 
 // log(J(high stress) / J(low stress)) of the curves in `which` (the lowest and the highest load among them),
-// each J the mean strain over the last fifth of its hold over its load: how the compliance grows with stress.
+// each J its late_compliance: how the compliance grows with stress.
 double log_compliance_ratio(const std::vector<Curve>& curves, const std::vector<size_t>& which,
                             const std::vector<CurveConditions>& k) {
   size_t lo = which.front(), hi = which.front();
@@ -224,16 +231,7 @@ double log_compliance_ratio(const std::vector<Curve>& curves, const std::vector<
     if (k[c].stress_mpa < k[lo].stress_mpa) lo = c;
     if (k[c].stress_mpa > k[hi].stress_mpa) hi = c;
   }
-  auto compliance = [&](size_t c) {
-    const Curve& cv = curves[c];
-    const double t_end = cv.time_s.front() + k[c].hold_s, t_from = cv.time_s.front() + 0.8 * k[c].hold_s;
-    double sum = 0;
-    size_t n = 0;
-    for (size_t i = 0; i < cv.size(); ++i)
-      if (cv.time_s[i] >= t_from && cv.time_s[i] <= t_end) sum += cv.strain[i], ++n;
-    return n ? sum / double(n) / k[c].stress_mpa : NAN;
-  };
-  return std::log(compliance(hi) / compliance(lo));
+  return std::log(late_compliance(curves[hi], k[hi]) / late_compliance(curves[lo], k[lo]));
 }
 
 std::string read_text(const fs::path& file) {
@@ -307,7 +305,8 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
   // 3. and 4. The extension, calibrated by DEM runs on the calibration curves, then run on the held-out ones.
   std::string extension = "none", extension_note;
   double factor = NAN;  // the calibrated parameter: conversion factor, or burgers_powerlaw's exponent n
-  double f_ref = NAN;   // burgers_powerlaw's reference force, N
+  double f_ref = NAN;   // the Burger's extension's reference force, N
+  std::string parameter_name = "factor";
   // The calibrated parameter and what is left to match on the calibration curves, per calibration run: the
   // strain scale (micro_macro_scaling) or the log compliance ratio (stress_nonlinearity).
   std::vector<std::pair<double, double>> iterations;
@@ -354,70 +353,109 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
     }
     factor = best_factor;
     run_extended(best, extended_pipeline_yaml(spec.base, factor, p), fmt::format("factor {:.6g}", factor));
-  } else if (d.cause == "stress_nonlinearity") {
-    // Norton dashpots whose viscosities are the Table 2 ones at the reference force F_ref = sigma_ref L^2 (a
-    // contact's share of the load at the geometric mean sigma_ref of the measured loads, L the mortar sphere
-    // size): one exponent n for both dashpots, found by secant steps on how the compliance grows from the
-    // lowest to the highest calibration load (its log ratio, measured minus simulated).
-    extension = "burgers_powerlaw";
+  } else if (d.cause == "stress_nonlinearity" || d.cause == "tertiary_damage") {
+    // A Burger's extension in both mortar contact pairs whose force scale is F_ref = sigma_ref L^2 (a contact's
+    // share of the load at the geometric mean sigma_ref of the measured loads, L the mortar sphere size), and
+    // one parameter found by DEM runs on the calibration curves:
+    //   stress_nonlinearity: burgers_powerlaw, the exponent n of both dashpots (viscosities at F_ref), matched
+    //     on how the compliance grows from the lowest to the highest calibration load (log ratio);
+    //   tertiary_damage: burgers_damage (r = 2), its damage_rate A, matched on the late compliance (mean log
+    //     ratio measured / simulated over the calibration curves).
+    const bool powerlaw = d.cause == "stress_nonlinearity";
+    extension = powerlaw ? "burgers_powerlaw" : "burgers_damage";
+    parameter_name = powerlaw ? "n" : "damage_rate";
     std::vector<CurveConditions> k;
     double log_load = 0;
     for (const Curve& m : measured) k.push_back(conditions_of(m, mfile)), log_load += std::log(k.back().stress_mpa);
     const double sigma_ref = 1e6 * std::exp(log_load / double(measured.size()));
     const auto base_summary = nlohmann::json::parse(read_text(out / "base" / fmt::format("{:03d}", 1) / "summary.json"));
     const double L = base_summary["results"].value("mortar_diameter_m", NAN);
-    size_t lo = train.front(), hi = train.front();
-    for (size_t c : train) {
-      if (k[c].stress_mpa < k[lo].stress_mpa) lo = c;
-      if (k[c].stress_mpa > k[hi].stress_mpa) hi = c;
-    }
-    if (!(L > 0) || k[hi].stress_mpa <= k[lo].stress_mpa * 1.05) {
+    double load_lo = INFINITY, load_hi = 0;
+    for (size_t c : train) load_lo = std::min(load_lo, k[c].stress_mpa), load_hi = std::max(load_hi, k[c].stress_mpa);
+    if (!(L > 0) || (powerlaw && load_hi <= load_lo * 1.05)) {
       extension = "none";
-      extension_note = !(L > 0) ? "the base run reports no mortar_diameter_m: no reference force for burgers_powerlaw"
+      extension_note = !(L > 0) ? "the base run reports no mortar_diameter_m: no reference force for " + extension
                                 : "the calibration curves need two loads at least 5% apart to calibrate a stress exponent";
     } else {
       f_ref = sigma_ref * L * L;
-      const double target = log_compliance_ratio(measured, train, k);
-      const auto left = [&](const std::vector<Curve>& sim) {
-        return target - log_compliance_ratio(placed(sim, train, measured.size()), train, k);
+      const auto law = [&](double x) {
+        return powerlaw ? fmt::format("F_ref={:.17g}, n_m={:.17g}, n_k={:.17g}", f_ref, x, x)
+                        : fmt::format("F_ref={:.17g}, damage_rate={:.17g}, r=2", f_ref, x);
       };
-      const fs::path ext_file = out / "extended.yaml";
-      // First guess from the diagnosis: the measured d ln J / d ln stress beyond the base DEM's, all of it put
-      // on the dashpots (J ~ stress^(n - 1) where viscous flow dominates); the secant steps correct the rest.
+      const auto yaml = [&](double x) {
+        return burgers_extension_yaml(spec.base, extension, law(x), fmt::format("F_ref = {:.4g} N", f_ref), p);
+      };
+      // What is left to match (> 0: the simulation creeps too little).
+      const auto statistic = [&](const std::vector<Curve>& curves) {
+        if (powerlaw) return log_compliance_ratio(curves, train, k);
+        double sum = 0;
+        for (size_t c : train) sum += std::log(late_compliance(curves[c], k[c]));
+        return sum / double(train.size());
+      };
+      const double target = statistic(measured);
+      const auto left = [&](const std::vector<Curve>& sim) { return target - statistic(placed(sim, train, measured.size())); };
+      const double g_base = left(pick(base, train));
+      // First guesses from the diagnosis: the measured d ln J / d ln stress beyond the base DEM's, all of it on
+      // the dashpots (J ~ stress^(n - 1) where viscous flow dominates); for damage, the late compliance's excess
+      // as the damage at the end of the hold at F = F_ref (D ~ A t).
       const auto stat = [&](const std::string& key) {
         for (const auto& st : d.statistics)
           if (st.key == key) return st.value;
         return 0.0;
       };
-      const double excess = stat("stress_exponent") - stat("stress_exponent_simulated");
-      double n_prev = 1, g_prev = left(pick(base, train)), n = std::clamp(1 + excess, 1.1, 10.0);
+      double hold = 0;
+      for (size_t c : train) hold = std::max(hold, k[c].hold_s);
+      const double x_base = powerlaw ? 1.0 : 0.0, x_max = powerlaw ? 10.0 : INFINITY;
+      const double x1 = powerlaw ? std::clamp(1 + stat("stress_exponent") - stat("stress_exponent_simulated"), 1.1, 10.0)
+                                 : std::max(g_base, 0.01) / std::max(hold, 1.0);
+      const fs::path ext_file = out / "extended.yaml";
+      // Secant steps between the last two runs, kept inside the bracket of a run that creeps too little and one
+      // that creeps too much or fails (a damaged specimen may rupture): bisection when a step leaves it.
+      double lo = x_base, g_lo = g_base, hi = x_max, x = x1, x_prev = x_base, g_prev = g_base;
       std::vector<Curve> best;
-      double best_rmse = INFINITY, best_n = 1;
+      double best_rmse = INFINITY, best_x = x_base;
       for (int it = 0; it < spec.iterations; ++it) {
-        log(fmt::format("calibration run {}: burgers_powerlaw n = {:.6g}, F_ref = {:.4g} N on {} curves", it + 1, n,
-                        f_ref, train.size()));
-        write_text_atomic(ext_file.string(), powerlaw_pipeline_yaml(spec.base, n, f_ref, p));
-        auto sim = simulate_measured(measured, mfile, train, ext_file, registry, inherited,
-                                     out / "calibration" / fmt::format("run{}", it + 1), sub);
+        log(fmt::format("calibration run {}: {} {} = {:.6g}, F_ref = {:.4g} N on {} curves", it + 1, extension,
+                        parameter_name, x, f_ref, train.size()));
+        write_text_atomic(ext_file.string(), yaml(x));
+        std::vector<Curve> sim;
+        try {
+          sim = simulate_measured(measured, mfile, train, ext_file, registry, inherited,
+                                  out / "calibration" / fmt::format("run{}", it + 1), sub);
+        } catch (const Error& e) {
+          dem_runs += train.size();
+          log(fmt::format("  the run failed ({}): {} = {:.6g} is too far", e.what(), parameter_name, x));
+          iterations.emplace_back(x, NAN);
+          hi = x;
+          x = std::isfinite(lo) && lo > 0 ? std::sqrt(lo * hi) : 0.5 * (lo + hi);
+          continue;
+        }
         dem_runs += train.size();
         const Misfit f = misfit(measured, train, sim);
         const double g = left(sim);
-        iterations.emplace_back(n, g);
-        log(fmt::format("  RMSE {:.4g} (base {:.4g}); log compliance ratio left {:.5f}", f.rmse(), base_train.rmse(), g));
-        if (f.rmse() < best_rmse) best_rmse = f.rmse(), best_n = n, best = std::move(sim), ext_train = f;
+        iterations.emplace_back(x, g);
+        log(fmt::format("  RMSE {:.4g} (base {:.4g}); left to match {:.5f}", f.rmse(), base_train.rmse(), g));
+        if (f.rmse() < best_rmse) best_rmse = f.rmse(), best_x = x, best = std::move(sim), ext_train = f;
         if (std::abs(g) <= spec.tolerance || g == g_prev) break;
-        const double next = std::clamp(n - g * (n - n_prev) / (g - g_prev), 1.0, 10.0);
-        n_prev = n, g_prev = g, n = next;
+        if ((g > 0) == (g_lo > 0)) lo = x, g_lo = g;
+        else hi = x;
+        double next = x - g * (x - x_prev) / (g - g_prev);
+        if (!(next > std::min(lo, hi) && next < std::max(lo, hi))) next = std::isfinite(hi) ? 0.5 * (lo + hi) : 2 * x;
+        x_prev = x, g_prev = g, x = next;
       }
-      factor = best_n;
-      run_extended(best, powerlaw_pipeline_yaml(spec.base, best_n, f_ref, p), fmt::format("n = {:.6g}", best_n));
+      if (best.empty()) {
+        extension_note = fmt::format("every calibration run of {} failed", extension);
+      } else {
+        factor = best_x;
+        run_extended(best, yaml(best_x), fmt::format("{} = {:.6g}", parameter_name, best_x));
+      }
     }
   } else if (d.cause == "none") {
     extension_note = "the base DEM agrees with the measurement within its noise: nothing to extend, no gain claimed";
   } else {
     extension_note = fmt::format(
         "the DEM calibration of the {} extension is not implemented in this loop yet (it is for "
-        "micro_macro_scaling and stress_nonlinearity); the diagnosis's macro model "
+        "micro_macro_scaling, stress_nonlinearity and tertiary_damage); the diagnosis's macro model "
         "({}) is what is reported",
         d.cause, d.extended.model);
   }
@@ -448,8 +486,11 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
   num("base_rmse_heldout", base_held.rmse());
   num("base_rmse_relative_heldout", base_held.relative());
   if (have_extended) {
-    num(extension == "burgers_powerlaw" ? "powerlaw_exponent" : "conversion_factor", factor);
-    if (extension == "burgers_powerlaw") num("powerlaw_reference_force_n", f_ref);
+    num(extension == "burgers_powerlaw"  ? "powerlaw_exponent"
+        : extension == "burgers_damage"  ? "damage_rate_per_s"
+                                         : "conversion_factor",
+        factor);
+    if (std::isfinite(f_ref)) num("reference_force_n", f_ref);
     num("calibration_runs", double(iterations.size()));
     num("extended_rmse_calibration", ext_train.rmse());
     num("extended_rmse_heldout", ext_held.rmse());
@@ -469,11 +510,10 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
   for (size_t k = 0; k < r.size(); ++k) s += fmt::format("{}\n    {}: {}", k ? "," : "", json::escape(r[k].first), r[k].second);
   s += "\n  },\n  \"calibration\": [";
   for (size_t k = 0; k < iterations.size(); ++k)
-    s += extension == "burgers_powerlaw"
-             ? fmt::format("{}\n    {{\"n\": {}, \"log_compliance_ratio_left\": {}}}", k ? "," : "",
-                           json::number(iterations[k].first), json::number(iterations[k].second))
-             : fmt::format("{}\n    {{\"factor\": {}, \"strain_scale_left\": {}}}", k ? "," : "",
-                           json::number(iterations[k].first), json::number(iterations[k].second));
+    s += fmt::format("{}\n    {{{}: {}, {}: {}}}", k ? "," : "", json::escape(parameter_name),
+                     json::number(iterations[k].first),
+                     json::escape(extension == "conversion_calibration" ? "strain_scale_left" : "left_to_match"),
+                     json::number(iterations[k].second));
   s += "\n  ],\n  \"stages\": [],\n";
   s += fmt::format("  \"provenance\": {{\"creepdem_commit\": {}, \"machine\": {}, \"threads\": {}, \"wall_s\": {}}}\n}}\n",
                    json::escape(build_commit()), json::escape(machine_text()),

@@ -184,6 +184,7 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
       // specimen (723,643 unknowns) overflowed CHOLMOD's integer range with AMD; with METIS its factor takes
       // 9.4 GB. METIS runs with its default (fixed) seed, but bit-identical resume at that size is not tested:
       // test_resume's specimen is far below metis_min_dofs.
+      factor_->cholmod().print = 0;  // its "not positive definite" warning: the error below says it, with why
       factor_->cholmod().nmethods = 1;
       factor_->cholmod().method[0].ordering = K.rows() >= opt_.metis_min_dofs ? CHOLMOD_METIS : CHOLMOD_AMD;
 #endif
@@ -213,7 +214,8 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
     stats.factor_seconds += seconds_since(t0);
     if (factor_->info() != Eigen::Success) {
       factor_.reset();
-      fail("the sparse factorisation failed");
+      fail("the sparse factorisation failed: the stiffness is not positive definite, i.e. contacts are softening "
+           "(damage near rupture: a specimen failing) or part of the specimen is unsupported");
     }
     if (!pcg(10)) fail(fmt::format("direct solve, relative residual {:.3g}", stats.cg_error));
     return;
