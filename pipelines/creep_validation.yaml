@@ -21,7 +21,7 @@ fidelity:
   full:
     stages.gradation.mortar_diameter: 1 mm
     # Each safe point inside the loading stage drops the solver's sparse factor (bit-identical resume), and
-    # at this size one factorisation takes ~10 minutes: the stage checkpoints at its start only.
+    # at this size one factorisation takes 7-10 minutes: the stage checkpoints at its start only.
     stages.loading.safe_point_samples: 1000000
 stages:
   - plugin: gradation
@@ -38,6 +38,13 @@ report:
   text: >-
     The paper's laboratory curve (Figure 6) is not published as data; the text gives its initial and isokinetic
     creep rates, which are compared here with ours.
+    Fidelity (measured on 2026-12-18, seed 1, --fidelity quick / default / full): over the loading ramp from
+    0.03 to 0.30 MPa (the first 5 s) the strain grew by 8.8e-5 (quick, 12 x 12 x 24 mm, 2.5 mm mortar
+    spheres), 7.9e-5 (default, 20 x 20 x 40 mm, 3 mm) and 1.43e-4 (full, the paper's 40 x 40 x 80 mm with
+    L = 1 mm): the full specimen is about 1.7 times as compliant, so the Eq. 1 / Eq. 2 conversion does not
+    give the same macro stiffness at every sphere size. The full 3 h test has not been run to the end (its
+    quasi-static solve needs hours on this machine; bench/README.md), so how the creep itself differs is not
+    measured yet.
   figures:
     - {id: strain, title: "Axial strain vs time", paper: "Figure 9: simulated and laboratory creep at 0.6 MPa, 40 C", x: time_s, y: strain, x_label: "time (s)",
        y_label: "axial strain", curves: "*"}

@@ -1,6 +1,6 @@
 // Interrupted runs resume: a small real specimen pipeline (gradation, clumps, mortar_fill, contact_assignment,
 // loading, postprocess) is run once uninterrupted, then killed (SIGKILL, SIGTERM) at random moments (two of them
-// inside the loading stage, which checkpoints at its safe points) and continued with --resume until it
+// inside the loading stage, which checkpoints at its safe points: here every sample) and continued with --resume until it
 // finishes; curves.csv and every result in summary.json (timings aside) must be identical to the uninterrupted
 // run.
 #define BOOST_TEST_MODULE resume
@@ -37,7 +37,7 @@ stages:
     params: {float_passes: 1, min_contacts: 0, relax_steps: 200, press_updates: 2, press_chunks: 2}
   - plugin: contact_assignment
   - plugin: loading
-    params: {stress: 0.6 MPa, duration: 3 h, ramp_time: 10 s, dt: 10 s}
+    params: {stress: 0.6 MPa, duration: 3 h, ramp_time: 10 s, dt: 10 s, safe_point_samples: 1}
   - plugin: postprocess
 )";
 

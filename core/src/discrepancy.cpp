@@ -319,8 +319,14 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
     for (size_t n = 0; n < train.size(); ++n) extended[train[n]] = best_train[n];
     write_text_atomic((out / "extended.yaml").string(), yaml);
     log(fmt::format("extended DEM on the {} held-out curves, {}", held.size(), what));
-    const auto sim = simulate_measured(measured, mfile, held, out / "extended.yaml", registry, inherited,
-                                       out / "extended", sub);
+    std::vector<Curve> sim;
+    try {
+      sim = simulate_measured(measured, mfile, held, out / "extended.yaml", registry, inherited, out / "extended", sub);
+    } catch (const Error& e) {  // e.g. a damaged specimen that ruptures at a held-out load: a result, not a crash
+      dem_runs += held.size();
+      extension_note = fmt::format("the extended DEM failed on the held-out curves: {}", e.what());
+      return;
+    }
     dem_runs += held.size();
     for (size_t n = 0; n < held.size(); ++n) extended[held[n]] = sim[n];
     ext_held = misfit(measured, held, sim);
@@ -373,9 +379,9 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
     double load_lo = INFINITY, load_hi = 0;
     for (size_t c : train) load_lo = std::min(load_lo, k[c].stress_mpa), load_hi = std::max(load_hi, k[c].stress_mpa);
     if (!(L > 0) || (powerlaw && load_hi <= load_lo * 1.05)) {
-      extension = "none";
       extension_note = !(L > 0) ? "the base run reports no mortar_diameter_m: no reference force for " + extension
                                 : "the calibration curves need two loads at least 5% apart to calibrate a stress exponent";
+      extension = "none";
     } else {
       f_ref = sigma_ref * L * L;
       const auto law = [&](double x) {
@@ -393,7 +399,9 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
         return sum / double(train.size());
       };
       const double target = statistic(measured);
-      const auto left = [&](const std::vector<Curve>& sim) { return target - statistic(placed(sim, train, measured.size())); };
+      const auto left = [&](const std::vector<Curve>& sim) {
+        return target - statistic(placed(sim, train, measured.size()));
+      };
       const double g_base = left(pick(base, train));
       // First guesses from the diagnosis: the measured d ln J / d ln stress beyond the base DEM's, all of it on
       // the dashpots (J ~ stress^(n - 1) where viscous flow dominates); for damage, the late compliance's excess
@@ -440,7 +448,8 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
         if ((g > 0) == (g_lo > 0)) lo = x, g_lo = g;
         else hi = x;
         double next = x - g * (x - x_prev) / (g - g_prev);
-        if (!(next > std::min(lo, hi) && next < std::max(lo, hi))) next = std::isfinite(hi) ? 0.5 * (lo + hi) : 2 * x;
+        if (!(next > std::min(lo, hi) && next < std::max(lo, hi)))
+          next = std::isfinite(hi) ? 0.5 * (lo + hi) : 2 * x;
         x_prev = x, g_prev = g, x = next;
       }
       if (best.empty()) {

@@ -177,7 +177,7 @@ struct Loading {
       creepdem::number_param("stress_fault_deviation", "1", 0.25, 1e-6, 1e9,
                              "stop when the platen stress in the hold is off its target by more than this fraction"),
       creepdem::number_param("output_interval", "s", 30.0, 1e-9, 1e9, "sampling interval of the hold/recovery"),
-      creepdem::number_param("safe_point_samples", "1", 1, 1, 1e9,
+      creepdem::number_param("safe_point_samples", "1", 10, 1, 1e9,
                              "quasi-static: samples between the stage's safe points (where a checkpoint may be "
                              "written); each drops the solver's sparse factor so that a resumed run computes the "
                              "same numbers, which costs a factorisation: a large specimen wants few"),
