@@ -4,15 +4,14 @@
 #include <creepdem/discrepancy.hpp>
 #include <creepdem/errors.hpp>
 #include <creepdem/json.hpp>
+#include <creepdem/json_file.hpp>
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <omp.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 namespace creepdem {
@@ -234,14 +233,6 @@ double log_compliance_ratio(const std::vector<Curve>& curves, const std::vector<
   return std::log(late_compliance(curves[hi], k[hi]) / late_compliance(curves[lo], k[lo]));
 }
 
-std::string read_text(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(fmt::format("{}: cannot read it", file.string()));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // Curves simulated for the measured curves `which` (in that order), placed at those indices among `count`.
 std::vector<Curve> placed(const std::vector<Curve>& sim, const std::vector<size_t>& which, size_t count) {
   std::vector<Curve> out(count);
@@ -304,11 +295,11 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
 
   // 3. and 4. The extension, calibrated by DEM runs on the calibration curves, then run on the held-out ones.
   std::string extension = "none", extension_note;
-  double factor = NAN;  // the calibrated parameter: conversion factor, or burgers_powerlaw's exponent n
+  double factor = NAN;  // the calibrated parameter: conversion factor, burgers_powerlaw's n or burgers_damage's rate
   double f_ref = NAN;   // the Burger's extension's reference force, N
   std::string parameter_name = "factor";
   // The calibrated parameter and what is left to match on the calibration curves, per calibration run: the
-  // strain scale (micro_macro_scaling) or the log compliance ratio (stress_nonlinearity).
+  // strain scale (micro_macro_scaling), or the statistic of the Burger's extension (NaN: the run failed).
   std::vector<std::pair<double, double>> iterations;
   std::vector<Curve> extended(measured.size());
   bool have_extended = false;
@@ -374,7 +365,7 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
     double log_load = 0;
     for (const Curve& m : measured) k.push_back(conditions_of(m, mfile)), log_load += std::log(k.back().stress_mpa);
     const double sigma_ref = 1e6 * std::exp(log_load / double(measured.size()));
-    const auto base_summary = nlohmann::json::parse(read_text(out / "base" / fmt::format("{:03d}", 1) / "summary.json"));
+    const auto base_summary = read_json_file(out / "base" / fmt::format("{:03d}", 1) / "summary.json");
     const double L = base_summary["results"].value("mortar_diameter_m", NAN);
     double load_lo = INFINITY, load_hi = 0;
     for (size_t c : train) load_lo = std::min(load_lo, k[c].stress_mpa), load_hi = std::max(load_hi, k[c].stress_mpa);

@@ -1,5 +1,6 @@
 // A run folder in memory: its studies, each with its sweep members, their summaries and curves.
 #pragma once
+#include <creepdem/json_file.hpp>  // read_json_file
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
@@ -60,8 +61,5 @@ Run read_run(const std::filesystem::path& dir);
 
 // Reads a curve file (curve,time_s,stress_mpa,temperature_c,strain[,extra]); throws Error naming file:line.
 std::vector<Curve> read_curve_file(const std::filesystem::path& file);
-
-// Reads a JSON file; throws Error naming the file (and the byte position of a syntax error).
-Json read_json_file(const std::filesystem::path& file);
 
 }  // namespace creepdem::report

@@ -35,16 +35,6 @@ double Member::result(const std::string& key) const {
   return v.is_number() ? v.get<double>() : NAN;
 }
 
-Json read_json_file(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw Error(fmt::format("{}: cannot be read (missing?)", file.string()));
-  try {
-    return Json::parse(in);
-  } catch (const Json::parse_error& e) {
-    throw Error(fmt::format("{}: malformed JSON: {}", file.string(), e.what()));
-  }
-}
-
 namespace {
 
 std::vector<std::string> split_csv_line(const std::string& line) {

@@ -8,7 +8,9 @@
 //     micro_macro_scaling: a conversion_calibration stage, its factor by secant steps on the strain scale;
 //     stress_nonlinearity: burgers_powerlaw in the mortar contacts, its exponent by secant steps on the log
 //     ratio of the compliances at the highest and lowest calibration loads (pipelines/discrepancy_stress.yaml);
-//     the other causes: not yet (the diagnosis's macro model is reported);
+//     tertiary_damage: burgers_damage, its damage rate on the late compliance, a run that ruptures the
+//     specimen bracketing it from above (pipelines/discrepancy_damage.yaml);
+//     retardation_spectrum and viscoplastic_flow: not yet (the diagnosis's macro model is reported);
 //  4. a new DEM run of the extended pipeline on the curves held out;
 //  5. the gain: 1 - RMSE(extended DEM, held out) / RMSE(base DEM, held out), with the macro model's gain of
 //     the diagnosis beside it.
