@@ -15,4 +15,16 @@ inline std::string slurp(const std::filesystem::path& p) {
   return ss.str();
 }
 
+// A small real specimen (10 mm cube, 2.5 mm mortar spheres; about 100 particles) from the first four stages of
+// every study, for tests of what the runner does with a whole pipeline (resume, specimen cache): append the
+// loading and postprocess stages.
+inline const char* kSmallSpecimenStages = R"(stages:
+  - plugin: gradation
+    params: {sieves: "2.36:100,1.18:99,0.075:16.9", lx: 10 mm, ly: 10 mm, lz: 10 mm, mortar_diameter: 2.5 mm}
+  - plugin: clumps
+  - plugin: mortar_fill
+    params: {float_passes: 1, min_contacts: 0, relax_steps: 200, press_updates: 2, press_chunks: 2}
+  - plugin: contact_assignment
+)";
+
 }  // namespace test_files

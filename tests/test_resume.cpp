@@ -27,16 +27,8 @@ namespace {
 using test_files::slurp;
 const fs::path kDir = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / "resume";
 
-const char* kPipeline = R"(name: resume_small
-settings: {seed: 5, temperature_c: 40}
-stages:
-  - plugin: gradation
-    params: {sieves: "2.36:100,1.18:99,0.075:16.9", lx: 10 mm, ly: 10 mm, lz: 10 mm, mortar_diameter: 2.5 mm}
-  - plugin: clumps
-  - plugin: mortar_fill
-    params: {float_passes: 1, min_contacts: 0, relax_steps: 200, press_updates: 2, press_chunks: 2}
-  - plugin: contact_assignment
-  - plugin: loading
+const std::string kPipeline = std::string("name: resume_small\nsettings: {seed: 5, temperature_c: 40}\n") +
+                              test_files::kSmallSpecimenStages + R"(  - plugin: loading
     params: {stress: 0.6 MPa, duration: 3 h, ramp_time: 10 s, dt: 10 s, safe_point_samples: 1}
   - plugin: postprocess
 )";

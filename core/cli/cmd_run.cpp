@@ -15,11 +15,11 @@ namespace creepdem::cli {
 
 namespace {
 struct RunArgs {
-  std::string pipeline, out, fidelity;
+  std::string pipeline, out, fidelity, specimen_cache;
   std::vector<std::string> sets;
   int threads = 0;
   int64_t seed = -1;
-  bool quiet = false, no_snapshots = false, no_report = false, resume = false;
+  bool quiet = false, no_snapshots = false, no_report = false, resume = false, no_specimen_cache = false;
   double checkpoint_interval = 60;
   Overrides overrides() const {
     Overrides o;
@@ -61,6 +61,11 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
                   "seconds of wall time between checkpoints inside a long stage (default 60; 0: at every safe "
                   "point)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--specimen-cache", a->specimen_cache,
+                  "folder of prepared specimens to share between runs and keep (default: a sweep or a list of "
+                  "studies shares its own, OUT/specimen_cache, removed when it finishes)");
+  sub->add_flag("--no-specimen-cache", a->no_specimen_cache,
+                "build every run's specimen afresh, even where a sweep's members share their preparation");
   return [a, &common]() { return naming_file(a->pipeline, [&] {
     if (!a->no_report) check_report_sections(a->pipeline);  // a typo in report: fails now, not after the run
     PluginRegistry reg(common.plugin_dirs());
@@ -71,6 +76,8 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
     opt.snapshots = !a->no_snapshots;
     opt.resume = a->resume;
     opt.checkpoint_interval = a->checkpoint_interval;
+    opt.specimen_cache = a->specimen_cache;
+    opt.share_specimens = !a->no_specimen_cache;
     const RunSummary r = run_pipeline_file(a->pipeline, reg, a->overrides(), opt);
     if (ranks::rank() != 0) return 0;
     fmt::print("run finished in {:.1f} s: {}\n", r.wall_s, r.out_dir.string());

@@ -446,6 +446,28 @@ std::string member_label(const Overrides& member) {
   return label.empty() ? "base" : label;
 }
 
+namespace {
+// One stage of resolved.yaml: name, plugin, version and every parameter with its default filled in.
+void emit_stage(YAML::Emitter& e, const StageSpec& s) {
+  const auto& info = s.loaded->info();
+  e << YAML::BeginMap;
+  e << YAML::Key << "name" << YAML::Value << s.name;
+  e << YAML::Key << "plugin" << YAML::Value << s.plugin;
+  e << YAML::Key << "version" << YAML::Value << info.version;
+  e << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
+  for (int k = 0; k < info.param_count; ++k) {
+    const auto& spec = info.params[k];
+    e << YAML::Key << spec.name << YAML::Value;
+    if (spec.type == CREEPDEM_PARAM_TEXT) e << s.params.texts[k];
+    else if (std::isinf(s.params.numbers[k])) e << (s.params.numbers[k] > 0 ? ".inf" : "-.inf");
+    else e << fmt::format("{:.17g}", s.params.numbers[k]);
+    if (spec.type == CREEPDEM_PARAM_NUMBER && spec.unit && *spec.unit && std::string(spec.unit) != "1")
+      e << YAML::Comment(spec.unit);
+  }
+  e << YAML::EndMap << YAML::EndMap;
+}
+}  // namespace
+
 std::string resolved_yaml(const Pipeline& p) {
   YAML::Emitter e;
   e << YAML::BeginMap;
@@ -463,24 +485,7 @@ std::string resolved_yaml(const Pipeline& p) {
     e << YAML::EndSeq;
   }
   e << YAML::Key << "stages" << YAML::Value << YAML::BeginSeq;
-  for (const auto& s : p.stages) {
-    const auto& info = s.loaded->info();
-    e << YAML::BeginMap;
-    e << YAML::Key << "name" << YAML::Value << s.name;
-    e << YAML::Key << "plugin" << YAML::Value << s.plugin;
-    e << YAML::Key << "version" << YAML::Value << info.version;
-    e << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
-    for (int k = 0; k < info.param_count; ++k) {
-      const auto& spec = info.params[k];
-      e << YAML::Key << spec.name << YAML::Value;
-      if (spec.type == CREEPDEM_PARAM_TEXT) e << s.params.texts[k];
-      else if (std::isinf(s.params.numbers[k])) e << (s.params.numbers[k] > 0 ? ".inf" : "-.inf");
-      else e << fmt::format("{:.17g}", s.params.numbers[k]);
-      if (spec.type == CREEPDEM_PARAM_NUMBER && spec.unit && *spec.unit && std::string(spec.unit) != "1")
-        e << YAML::Comment(spec.unit);
-    }
-    e << YAML::EndMap << YAML::EndMap;
-  }
+  for (const auto& s : p.stages) emit_stage(e, s);
   e << YAML::EndSeq;
   // The report section travels with the results so `creepdem report RUN_DIR` needs nothing else.
   // A default-constructed YAML::Node is "defined" but null; emitting it would swallow the next key.
@@ -511,6 +516,21 @@ std::string resolved_yaml(const Pipeline& p) {
   }
   e << YAML::EndMap;
   return std::string(e.c_str()) + "\n";
+}
+
+
+std::string stage_prefix_key(const Pipeline& p, size_t last_stage) {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  e << YAML::Key << "settings" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "seed" << YAML::Value << p.seed;
+  e << YAML::Key << "temperature_c" << YAML::Value << p.temperature_c;
+  e << YAML::Key << "fidelity" << YAML::Value << p.fidelity;
+  e << YAML::EndMap;
+  e << YAML::Key << "stages" << YAML::Value << YAML::BeginSeq;
+  for (size_t k = 0; k <= last_stage && k < p.stages.size(); ++k) emit_stage(e, p.stages[k]);
+  e << YAML::EndSeq << YAML::EndMap;
+  return e.c_str();
 }
 
 }  // namespace creepdem

@@ -61,7 +61,7 @@ struct ProgressLine {
 };
 
 std::string summary_json(const Pipeline& p, const StageHost& host, const std::vector<std::pair<std::string, double>>& stage_times,
-                         double wall_s, int threads) {
+                         const std::vector<bool>& from_cache, double wall_s, int threads) {
   std::string s = "{\n";
   s += fmt::format("  \"pipeline\": {},\n  \"source\": {},\n  \"seed\": {},\n  \"temperature_c\": {},\n  \"fidelity\": {},\n",
                    json::escape(p.name), json::escape(p.file.string()), p.seed, json::number(p.temperature_c),
@@ -75,10 +75,11 @@ std::string summary_json(const Pipeline& p, const StageHost& host, const std::ve
   }
   s += "\n  },\n  \"stages\": [";
   for (size_t k = 0; k < p.stages.size(); ++k)
-    s += fmt::format("{}\n    {{\"name\": {}, \"plugin\": {}, \"version\": {}, \"wall_s\": {}}}", k ? "," : "",
+    s += fmt::format("{}\n    {{\"name\": {}, \"plugin\": {}, \"version\": {}, \"wall_s\": {}{}}}", k ? "," : "",
                      json::escape(p.stages[k].name), json::escape(p.stages[k].plugin),
                      json::escape(p.stages[k].loaded->info().version),
-                     json::number(k < stage_times.size() ? stage_times[k].second : 0));
+                     json::number(k < stage_times.size() ? stage_times[k].second : 0),
+                     k < from_cache.size() && from_cache[k] ? ", \"from_specimen_cache\": true" : "");
   s += "\n  ],\n";
   s += fmt::format("  \"specimen\": {{\"particles\": {}, \"clumps\": {}, \"contacts\": {}, \"mass_scale\": {}}},\n",
                    host.world.particles.size(), host.world.clumps.size(), host.world.active_contacts(),
@@ -100,6 +101,26 @@ struct SingleResult {
   std::vector<CurveRow> curves;
   std::string summary;
 };
+
+// The specimen cache (RunOptions::specimen_cache): one checkpoint per stage prefix, named by a hash of the
+// prefix's key and holding the key itself, which is compared on reading (a hash collision or a file of another
+// build is never used). The build's commit is part of the key: a cache kept between runs of different code
+// is not shared.
+std::string specimen_key(const Pipeline& p, size_t last_stage) {
+  return stage_prefix_key(p, last_stage) + "creepdem_commit: " + build_commit() + "\n";
+}
+fs::path specimen_file(const fs::path& cache, const std::string& key) {
+  uint64_t h = 1469598103934665603ULL;  // FNV-1a: the same name on every machine and build
+  for (const unsigned char c : key) h = (h ^ c) * 1099511628211ULL;
+  return cache / fmt::format("{:016x}.h5", h);
+}
+// The stages whose results may be shared: those before the loading (the creep test and what follows differ
+// between sweep members, and their states are large).
+size_t shareable_stages(const Pipeline& p) {
+  size_t n = 0;
+  while (n + 1 < p.stages.size() && p.stages[n].plugin != "loading") ++n;
+  return n;
+}
 
 SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const fs::path& out, const RunOptions& opt) {
   ensure_writable_dir(out);
@@ -141,6 +162,27 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
     if (!opt.quiet)
       fmt::print(stderr, "resuming {} after stage {} of {}\n", out.string(), first_stage, p.stages.size());
   }
+  // A prepared specimen from the cache: the longest prefix of this run's stages that an earlier run of the
+  // same job has built (bit-identical to building it again: each stage has its own random stream).
+  const bool sharing = opt.share_specimens && !opt.specimen_cache.empty();
+  std::vector<bool> from_cache(p.stages.size(), false);
+  if (sharing && first_stage == 0) {
+    for (size_t k = shareable_stages(p); k-- > 0;) {
+      const std::string key = specimen_key(p, k);
+      const fs::path file = specimen_file(opt.specimen_cache, key);
+      if (!fs::exists(file)) continue;
+      const CheckpointMeta m = read_checkpoint(file, host, key);
+      first_stage = m.stages_done;
+      stage_times = m.stage_times;
+      std::fill(from_cache.begin(), from_cache.begin() + long(first_stage), true);
+      std::string names;
+      for (size_t j = 0; j < first_stage; ++j) names += (j ? ", " : "") + p.stages[j].name;
+      log(fmt::format("stages {} taken from the specimen cache ({}): built by an earlier run of this job with the "
+                      "same seed, settings and stage parameters; their wall times below are that run's",
+                      names, file.string()));
+      break;
+    }
+  }
   // Inside a stage: at its safe points, at most every checkpoint_interval seconds; stages_done = the stage
   // under way, which a resumed run starts again and which then continues from its blackboard state.
   size_t current_stage = first_stage;
@@ -175,6 +217,14 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
       write_checkpoint(checkpoint, host, CheckpointMeta{k + 1, resolved, log_text, stage_times});
       last_checkpoint = Clock::now();
     }
+    if (sharing && k < shareable_stages(p)) {
+      const std::string key = specimen_key(p, k);
+      const fs::path file = specimen_file(opt.specimen_cache, key);
+      if (!fs::exists(file)) {
+        ensure_writable_dir(opt.specimen_cache);
+        write_checkpoint(file, host, CheckpointMeta{k + 1, key, "", stage_times});
+      }
+    }
   }
   const double wall = seconds_since(t0);
 
@@ -207,7 +257,7 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
   }
   SingleResult result;
   result.curves = host.curves;
-  result.summary = summary_json(p, host, stage_times, wall, threads);
+  result.summary = summary_json(p, host, stage_times, from_cache, wall, threads);
   write_text_atomic((out / "curves.csv").string(), curves_csv(host.curves));
   write_text_atomic((out / "summary.json").string(), result.summary);
   write_text_atomic((out / "resolved.yaml").string(), resolved);
@@ -242,7 +292,7 @@ void write_sweep_outputs(const Pipeline& p, const std::vector<Overrides>& member
       throw Error(fmt::format("{}: unreadable member summary: {}", (dir / "summary.json").string(), e.what()));
     }
     member.erase("provenance");
-    for (auto& st : member["stages"]) st.erase("wall_s");
+    for (auto& st : member["stages"]) st.erase("wall_s"), st.erase("from_specimen_cache");
     nlohmann::json entry;
     entry["member"] = labels[k];
     entry["overrides"] = nlohmann::json::object();
@@ -291,6 +341,16 @@ RunSummary run_pipeline_file(const fs::path& file, const PluginRegistry& registr
   const Pipeline p = load_pipeline(file, registry, overrides);
   RunSummary rs;
   rs.out_dir = options.out_dir.empty() ? fs::path("results") / p.name : options.out_dir;
+  // A job of several runs shares its prepared specimens through a cache of its own, removed once it succeeds.
+  if (options.share_specimens && options.specimen_cache.empty() && (!p.studies.empty() || !p.sweep.empty())) {
+    RunOptions with_cache = options;
+    with_cache.specimen_cache = rs.out_dir / "specimen_cache";
+    RunSummary r = run_pipeline_file(file, registry, overrides, with_cache);
+    ranks::barrier();
+    std::error_code ec;
+    if (ranks::rank() == 0) fs::remove_all(with_cache.specimen_cache, ec);
+    return r;
+  }
 
   if (!p.studies.empty()) {  // a pipeline of pipelines
     ensure_writable_dir(rs.out_dir);

@@ -96,6 +96,9 @@ std::string study_provenance(const Study& st) {
           version += " (other versions in some members)";
       std::string wall = esc(wall_text(s.contains("wall_s") && s["wall_s"].is_number() ? s["wall_s"].get<double>() : NAN));
       if (st.sweep) wall += " (first member)";
+      // Prepared once for several runs of the job (RunOptions::specimen_cache): the time is the builder's.
+      if (s.contains("from_specimen_cache") && s["from_specimen_cache"].is_boolean() && s["from_specimen_cache"].get<bool>())
+        wall += ", specimen cache: built by an earlier run of the job";
       h += fmt::format("<tr><td class=\"num\">{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"num\">{}</td></tr>\n", ++k,
                        esc(get_text(s, {"name"})), esc(get_text(s, {"plugin"})), esc(version), wall);
     }

@@ -87,4 +87,9 @@ std::string member_label(const Overrides& member);
 // The pipeline with every default filled in, as YAML text (resolved.yaml).
 std::string resolved_yaml(const Pipeline& p);
 
+// What decides the specimen after stages 0..last_stage: the global settings and those stages (plugin, version,
+// every parameter), as YAML text. Two runs with the same key hold the same state after that stage (each stage
+// draws from its own random stream), which is what lets a sweep share its preparation (RunOptions::specimen_cache).
+std::string stage_prefix_key(const Pipeline& p, size_t last_stage);
+
 }  // namespace creepdem

@@ -17,6 +17,12 @@ struct RunOptions {
   bool checkpoints = true;        // write <out>/checkpoint.h5 after every stage (removed when the run ends)
   bool resume = false;            // continue from <out>/checkpoint.h5 when there is one
   double checkpoint_interval = 60;  // s of wall time between checkpoints inside a stage (its safe points)
+  // Folder of prepared specimens shared between the runs of one job: the state after each stage before the
+  // loading, keyed by stage_prefix_key, so that sweep members and studies with the same preparation (seed,
+  // settings, preparation stages and parameters) build it once. Empty: a sweep or a list of studies makes
+  // <out>/specimen_cache and removes it when it finishes; a single run shares nothing.
+  std::filesystem::path specimen_cache;
+  bool share_specimens = true;  // false: no specimen cache at all (--no-specimen-cache)
 };
 
 struct RunSummary {

@@ -1,0 +1,102 @@
+// Sweep members that share their preparation build the specimen once (RunOptions::specimen_cache): a small
+// sweep over the loading stress is run with the cache and without it; curves.csv and every member's results
+// must be identical, the later members must say that their preparation came from the cache (and not build
+// it: their summaries mark those stages), and the cache folder must be gone when the sweep ends. A member
+// whose preparation differs (another seed) must build its own.
+#define BOOST_TEST_MODULE specimen_cache
+#include <boost/test/unit_test.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "test_files.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+using test_files::slurp;
+const fs::path kDir = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / "specimen_cache";
+
+const std::string kPipeline = std::string("name: cache_small\nsettings: {seed: 5, temperature_c: 40}\n") +
+                              test_files::kSmallSpecimenStages + R"(  - plugin: loading
+    params: {stress: 0.6 MPa, duration: 600 s, ramp_time: 10 s, dt: 10 s}
+  - plugin: postprocess
+sweep:
+  settings.seed: [5, 6]
+  stages.loading.stress: [0.4 MPa, 0.8 MPa]
+)";
+
+int run(const fs::path& out, const std::string& extra) {
+  const std::string cmd = std::string(CREEPDEM_BINARY_DIR "/bin/creepdem run ") + (kDir / "p.yaml").string() +
+                          " --out " + out.string() + " --quiet --no-snapshots --no-report --threads 1 " + extra +
+                          " > " + (out.string() + ".log") + " 2>&1";
+  return std::system(cmd.c_str());
+}
+// A member's results without timings.
+nlohmann::json results_of(const fs::path& member) {
+  auto r = nlohmann::json::parse(slurp(member / "summary.json"))["results"];
+  for (auto it = r.begin(); it != r.end();)
+    it = (it.key().find("wall") != std::string::npos || it.key().find("seconds") != std::string::npos ||
+          it.key().find("_time_s") != std::string::npos)
+             ? r.erase(it)
+             : std::next(it);
+  return r;
+}
+size_t stages_from_cache(const fs::path& member) {
+  size_t n = 0;
+  const auto summary = nlohmann::json::parse(slurp(member / "summary.json"));  // kept: the loop refers into it
+  for (const auto& st : summary["stages"])
+    n += st.value("from_specimen_cache", false) ? 1 : 0;
+  return n;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(shared_preparation_is_bit_identical_and_built_once) {
+  fs::remove_all(kDir);
+  fs::create_directories(kDir);
+  std::ofstream(kDir / "p.yaml") << kPipeline;
+  const fs::path cached = kDir / "cached", fresh = kDir / "fresh";
+  BOOST_REQUIRE_EQUAL(run(cached, ""), 0);
+  BOOST_REQUIRE_EQUAL(run(fresh, "--no-specimen-cache"), 0);
+
+  BOOST_CHECK(slurp(cached / "curves.csv") == slurp(fresh / "curves.csv"));
+  BOOST_CHECK(slurp(cached / "sweep_summary.json") == slurp(fresh / "sweep_summary.json"));
+  BOOST_CHECK(!fs::exists(cached / "specimen_cache"));
+
+  // Members in order: seed 5 at 0.4 and 0.8 MPa, then seed 6 at both. The first of each seed builds the four
+  // preparation stages; the second takes them from the cache.
+  std::vector<fs::path> members;
+  for (const auto& e : fs::directory_iterator(cached))
+    if (e.is_directory()) members.push_back(e.path());
+  std::sort(members.begin(), members.end());
+  BOOST_REQUIRE_EQUAL(members.size(), 4u);
+  const size_t expected[4] = {0, 4, 0, 4};
+  for (size_t k = 0; k < members.size(); ++k) {
+    BOOST_TEST_CONTEXT(members[k].filename().string()) {
+      BOOST_CHECK_EQUAL(stages_from_cache(members[k]), expected[k]);
+      BOOST_CHECK_EQUAL(slurp(members[k] / "log.txt").find("taken from the specimen cache") != std::string::npos,
+                        expected[k] > 0);
+      BOOST_CHECK_EQUAL(stages_from_cache(fresh / members[k].filename()), 0u);
+      BOOST_CHECK(results_of(members[k]) == results_of(fresh / members[k].filename()));
+    }
+  }
+  // The seeds give different specimens (the cache did not hand seed 6 the specimen of seed 5).
+  BOOST_CHECK(results_of(members[0])["particle_count"] != results_of(members[2])["particle_count"] ||
+              results_of(members[0])["porosity"] != results_of(members[2])["porosity"]);
+}
+
+BOOST_AUTO_TEST_CASE(kept_cache_is_reused_by_a_later_job) {
+  // --specimen-cache DIR keeps the cache: a second job with the same preparation builds nothing.
+  const fs::path keep = kDir / "kept", a = kDir / "job_a", b = kDir / "job_b";
+  fs::remove_all(keep);
+  BOOST_REQUIRE_EQUAL(run(a, "--specimen-cache " + keep.string()), 0);
+  BOOST_CHECK(fs::exists(keep) && !fs::is_empty(keep));
+  BOOST_REQUIRE_EQUAL(run(b, "--specimen-cache " + keep.string()), 0);
+  for (const auto& e : fs::directory_iterator(b))
+    if (e.is_directory()) BOOST_CHECK_EQUAL(stages_from_cache(e.path()), 4u);
+  BOOST_CHECK(slurp(a / "curves.csv") == slurp(b / "curves.csv"));
+}
