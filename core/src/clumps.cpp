@@ -52,7 +52,11 @@ int World::add_clump(const std::vector<int32_t>& members, double density, int vo
 void World::accumulate_clump_forces() {
   auto& P = particles;
   const Vec3 g = settings.gravity;
-  for (auto& c : clumps) {
+  // Every loop over clumps here is parallel: a clump's members are its own, so each clump's result is the
+  // same whatever the thread count.
+#pragma omp parallel for schedule(static)
+  for (size_t k = 0; k < clumps.size(); ++k) {
+    Clump& c = clumps[k];
     c.force.setZero(), c.torque.setZero();
     for (int32_t m : c.members) {
       c.force += P.force[m];
@@ -85,7 +89,9 @@ void rotate_about_body_axis(int k, double tau, const Vec3& I, Quat& q, Vec3& Lb)
 // Euler-equation update drifts steadily. The state stays c.omega (world frame); L = R I R^T omega.
 void World::integrate_clump_rotations(double h, bool drift) {
   const double alpha = settings.local_damping;
-  for (auto& c : clumps) {
+#pragma omp parallel for schedule(static)
+  for (size_t k = 0; k < clumps.size(); ++k) {
+    Clump& c = clumps[k];
     const Vec3& I = c.inertia_principal;
     const Mat3 R = c.orientation.toRotationMatrix();
     Vec3 Lb = I.cwiseProduct(R.transpose() * c.omega);  // body-frame angular momentum
@@ -111,7 +117,9 @@ void World::integrate_clump_rotations(double h, bool drift) {
 
 void World::sync_clump_members() {
   auto& P = particles;
-  for (const auto& c : clumps) {
+#pragma omp parallel for schedule(static)
+  for (size_t n = 0; n < clumps.size(); ++n) {
+    const Clump& c = clumps[n];
     const Mat3 R = c.orientation.toRotationMatrix();
     for (size_t k = 0; k < c.members.size(); ++k) {
       const int32_t m = c.members[k];

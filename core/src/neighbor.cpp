@@ -4,6 +4,7 @@
 #include <creepdem/errors.hpp>
 #include <creepdem/world.hpp>
 #include <fmt/format.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -87,49 +88,63 @@ void World::rebuild_pairs() {
     head[c] = int32_t(p);
   }
   const Vec3 L = box.length();
-  std::vector<Candidate> cand;
-  cand.reserve(n * 8);
-  for (size_t p = 0; p < n; ++p) {
-    const int c0 = cell_of(P.pos[p], 0), c1 = cell_of(P.pos[p], 1), c2 = cell_of(P.pos[p], 2);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          int q[3] = {c0 + dx, c1 + dy, c2 + dz};
-          int8_t img[3] = {0, 0, 0};
-          bool skip = false;
-          for (int d = 0; d < 3; ++d) {
-            if (q[d] < 0 || q[d] >= nc[d]) {
-              if (!box.enabled) {
-                skip = true;
-              } else {
-                img[d] = q[d] < 0 ? -1 : 1;
-                q[d] -= img[d] * nc[d];
+  // Candidates: every particle's own (i = p), sorted by partner. Particles are split into one contiguous range
+  // per thread and the ranges' lists joined in order, so the list is sorted by (i, j) and the same for any
+  // thread count.
+  std::vector<std::vector<Candidate>> parts(static_cast<size_t>(omp_get_max_threads()));
+#pragma omp parallel
+  {
+    const size_t t = size_t(omp_get_thread_num()), nt = size_t(omp_get_num_threads());
+    std::vector<Candidate>& mine = parts[t];
+    const size_t begin = n * t / nt, end = n * (t + 1) / nt;
+    mine.reserve((end - begin) * 8);
+    for (size_t p = begin; p < end; ++p) {
+      const size_t first = mine.size();
+      const int c0 = cell_of(P.pos[p], 0), c1 = cell_of(P.pos[p], 1), c2 = cell_of(P.pos[p], 2);
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            int q[3] = {c0 + dx, c1 + dy, c2 + dz};
+            int8_t img[3] = {0, 0, 0};
+            bool skip = false;
+            for (int d = 0; d < 3; ++d) {
+              if (q[d] < 0 || q[d] >= nc[d]) {
+                if (!box.enabled) {
+                  skip = true;
+                } else {
+                  img[d] = q[d] < 0 ? -1 : 1;
+                  q[d] -= img[d] * nc[d];
+                }
               }
             }
+            if (skip) continue;
+            // With fewer than 3 cells along a periodic axis the same neighbour cell appears twice; the
+            // distance test with the image below keeps each real pair once only when nc >= 3.
+            const size_t c = (size_t(q[2]) * nc[1] + q[1]) * nc[0] + q[0];
+            for (int32_t o = head[c]; o >= 0; o = next[o]) {
+              if (size_t(o) <= p) continue;
+              if (P.clump[p] >= 0 && P.clump[p] == P.clump[o]) continue;  // members of one rigid clump
+              Vec3 d = P.pos[o] - P.pos[p];
+              // j's image shift: j lies in the cell across the boundary, seen from p's side.
+              if (box.enabled) d += Vec3(img[0] * L[0], img[1] * L[1], img[2] * L[2]);
+              const double reach = P.radius[p] + P.radius[o] + skin_;
+              if (d.squaredNorm() < reach * reach) mine.push_back({int32_t(p), o, {img[0], img[1], img[2]}});
+            }
           }
-          if (skip) continue;
-          // With fewer than 3 cells along a periodic axis the same neighbour cell appears twice; the
-          // distance test with the image below keeps each real pair once only when nc >= 3.
-          const size_t c = (size_t(q[2]) * nc[1] + q[1]) * nc[0] + q[0];
-          for (int32_t o = head[c]; o >= 0; o = next[o]) {
-            if (size_t(o) <= p) continue;
-            if (P.clump[p] >= 0 && P.clump[p] == P.clump[o]) continue;  // members of one rigid clump
-            Vec3 d = P.pos[o] - P.pos[p];
-            // j's image shift: j lies in the cell across the boundary, seen from p's side.
-            if (box.enabled) d += Vec3(img[0] * L[0], img[1] * L[1], img[2] * L[2]);
-            const double reach = P.radius[p] + P.radius[o] + skin_;
-            if (d.squaredNorm() < reach * reach) cand.push_back({int32_t(p), o, {img[0], img[1], img[2]}});
-          }
-        }
-    for (size_t w = 0; w < walls.size(); ++w) {
-      if (!walls[w].enabled) continue;
-      const double s = (P.pos[p] - walls[w].point).dot(walls[w].normal);
-      if (s < P.radius[p] + skin_) cand.push_back({int32_t(p), -int32_t(w) - 1, {0, 0, 0}});
+      for (size_t w = 0; w < walls.size(); ++w) {
+        if (!walls[w].enabled) continue;
+        const double s = (P.pos[p] - walls[w].point).dot(walls[w].normal);
+        if (s < P.radius[p] + skin_) mine.push_back({int32_t(p), -int32_t(w) - 1, {0, 0, 0}});
+      }
+      std::sort(mine.begin() + long(first), mine.end(), [](const Candidate& a, const Candidate& b) { return a.j < b.j; });
     }
   }
+  std::vector<Candidate> cand;
+  size_t total = 0;
+  for (const auto& part : parts) total += part.size();
+  cand.reserve(total);
+  for (const auto& part : parts) cand.insert(cand.end(), part.begin(), part.end());
   auto key_less = [](int32_t ai, int32_t aj, int32_t bi, int32_t bj) { return ai != bi ? ai < bi : aj < bj; };
-  std::sort(cand.begin(), cand.end(),
-            [&](const Candidate& a, const Candidate& b) { return key_less(a.i, a.j, b.i, b.j); });
 
   // Merge: keep the history of pairs present in both; keep bonded old pairs not found.
   PairList fresh;

@@ -8,6 +8,8 @@
 #include <Eigen/CholmodSupport>
 #endif
 #include <Eigen/Sparse>
+#include <dlfcn.h>
+#include <omp.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -75,6 +77,20 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 void QuasiStaticSolver::FactorDeleter::operator()(Factor* f) const { delete f; }
+
+namespace {
+// Threads of the BLAS under CHOLMOD (OpenBLAS, when it is the one loaded: its own call, looked up at run time so
+// that any other BLAS works too). A small factor's supernodes are too small to share: its BLAS threads only
+// spin while ours work, which on the default creep_validation specimen (a 16 MB factor, two threads) made the
+// loading stage 24.2 s instead of 18.9 s (medians of three runs). A large factor's dense blocks do gain from them.
+void set_blas_threads_for(double factor_bytes) {
+  using SetThreads = void (*)(int);
+  static const auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  static int current = -1;
+  const int wanted = factor_bytes < 256e6 ? 1 : omp_get_max_threads();
+  if (set && wanted != current) set(wanted), current = wanted;
+}
+}  // namespace
 
 QuasiStaticSolver::QuasiStaticSolver(World& world, QuasiStaticOptions options) : w_(world), opt_(options) {}
 
@@ -201,6 +217,7 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
         solve(K, f, dt, pass, correction, q, stats);
         return;
       }
+      set_blas_threads_for(bytes);
       pattern_outer_.assign(K.outerIndexPtr(), K.outerIndexPtr() + K.outerSize() + 1);
       pattern_inner_.assign(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
     }
