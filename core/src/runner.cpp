@@ -171,7 +171,13 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
       const std::string key = specimen_key(p, k);
       const fs::path file = specimen_file(opt.specimen_cache, key);
       if (!fs::exists(file)) continue;
-      const CheckpointMeta m = read_checkpoint(file, host, key);
+      CheckpointMeta m;
+      try {
+        m = read_checkpoint(file, host, key);
+      } catch (const Error& e) {  // a kept cache of another build of the same commit (uncommitted changes)
+        throw Error(fmt::format("{} (a specimen cache entry: delete {} or run with --no-specimen-cache)", e.what(),
+                                opt.specimen_cache.string()));
+      }
       first_stage = m.stages_done;
       stage_times = m.stage_times;
       std::fill(from_cache.begin(), from_cache.begin() + long(first_stage), true);
