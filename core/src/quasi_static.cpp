@@ -288,8 +288,15 @@ void accumulate(QuasiStaticStats& into, const QuasiStaticStats& more) {
 QuasiStaticStats QuasiStaticSolver::step_within(double dt, const std::vector<WallLoad>& loads, double load,
                                                 int depth) {
   const bool may_halve = load > 0 && depth < opt_.max_halvings;
-  std::unique_ptr<World> before;
-  if (may_halve) before = std::make_unique<World>(w_);
+  // The state to go back to if the step is halved: one kept copy per depth, assigned over (its arrays keep their
+  // memory, so a step costs no fresh allocation of a whole specimen).
+  if (may_halve && snapshots_.size() <= size_t(depth)) snapshots_.resize(size_t(depth) + 1);
+  World* before = nullptr;
+  if (may_halve) {
+    if (!snapshots_[size_t(depth)]) snapshots_[size_t(depth)] = std::make_unique<World>(w_);
+    else *snapshots_[size_t(depth)] = w_;
+    before = snapshots_[size_t(depth)].get();
+  }
   QuasiStaticStats stats = advance(dt, loads, true, load);
   for (int c = 0; c < opt_.max_corrections && load > 0 && stats.load_error > opt_.residual_tolerance * load; ++c) {
     QuasiStaticStats more = advance(1e-6 * dt, loads, false, load);
@@ -298,7 +305,6 @@ QuasiStaticStats QuasiStaticSolver::step_within(double dt, const std::vector<Wal
   }
   if (!may_halve || stats.load_error <= opt_.reject_tolerance * load) return stats;
   w_ = *before;
-  before.reset();
   QuasiStaticStats halves;
   halves.halvings = 1;
   accumulate(halves, step_within(0.5 * dt, loads, load, depth + 1));
@@ -446,7 +452,9 @@ QuasiStaticStats QuasiStaticSolver::advance(double dt, const std::vector<WallLoa
   QuasiStaticStats stats;
   stats.dofs = size_t(ndof);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(ndof);
-  std::vector<Eigen::Triplet<double>> trip;
+  // K's entries, in a buffer kept from step to step: a fresh one (about 16 B x 144 per pair) would be new memory
+  // every step, and the page faults of zeroing it were a quarter of the loading stage's time (perf, default).
+  auto& trip = triplets_;
   Eigen::VectorXd diag(ndof);
   for (int pass = 0; pass < opt_.active_set_passes; ++pass) {
     trip.clear();

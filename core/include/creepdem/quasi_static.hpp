@@ -125,6 +125,8 @@ class QuasiStaticSolver {
   std::vector<int> pattern_outer_, pattern_inner_;  // K's sparsity pattern the factor was analysed for
   bool direct_refused_ = false;  // the factor was predicted above direct_max_bytes: conjugate gradients from then on
   Eigen::VectorXd last_solution_;  // warm start: creep increments change slowly from step to step
+  std::vector<Eigen::Triplet<double>> triplets_;  // K's entries (see advance), kept for their memory
+  std::vector<std::unique_ptr<World>> snapshots_;  // states before a step, one per halving depth (see step_within)
   double last_dt_ = 1;
 };
 
