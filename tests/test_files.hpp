@@ -1,5 +1,7 @@
 // Small file helpers shared by the tests that read what a run wrote.
 #pragma once
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -13,6 +15,17 @@ inline std::string slurp(const std::filesystem::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// A run's summary.json results without its timings (which differ between any two runs of the same thing).
+inline nlohmann::json results_without_timings(const std::filesystem::path& run_dir) {
+  auto r = nlohmann::json::parse(slurp(run_dir / "summary.json"))["results"];
+  for (auto it = r.begin(); it != r.end();)
+    it = (it.key().find("wall") != std::string::npos || it.key().find("seconds") != std::string::npos ||
+          it.key().find("_time_s") != std::string::npos)
+             ? r.erase(it)
+             : std::next(it);
+  return r;
 }
 
 // A small real specimen (10 mm cube, 2.5 mm mortar spheres; about 100 particles) from the first four stages of

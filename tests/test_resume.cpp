@@ -59,17 +59,7 @@ int wait_for(pid_t pid) {
   waitpid(pid, &status, 0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
 }
-// summary.json's results without the timings (which differ between any two runs).
-std::string results_of(const fs::path& out) {
-  auto j = nlohmann::json::parse(slurp(out / "summary.json"));
-  auto r = j["results"];
-  for (auto it = r.begin(); it != r.end();)
-    it = (it.key().find("wall") != std::string::npos || it.key().find("seconds") != std::string::npos ||
-          it.key().find("_time_s") != std::string::npos)
-             ? r.erase(it)
-             : std::next(it);
-  return r.dump(1);
-}
+std::string results_of(const fs::path& out) { return test_files::results_without_timings(out).dump(1); }
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(killed_runs_resume_to_identical_results) {

@@ -18,6 +18,7 @@
 namespace fs = std::filesystem;
 
 namespace {
+using test_files::results_without_timings;
 using test_files::slurp;
 const fs::path kDir = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / "specimen_cache";
 
@@ -35,16 +36,6 @@ int run(const fs::path& out, const std::string& extra) {
                           " --out " + out.string() + " --quiet --no-snapshots --no-report --threads 1 " + extra +
                           " > " + (out.string() + ".log") + " 2>&1";
   return std::system(cmd.c_str());
-}
-// A member's results without timings.
-nlohmann::json results_of(const fs::path& member) {
-  auto r = nlohmann::json::parse(slurp(member / "summary.json"))["results"];
-  for (auto it = r.begin(); it != r.end();)
-    it = (it.key().find("wall") != std::string::npos || it.key().find("seconds") != std::string::npos ||
-          it.key().find("_time_s") != std::string::npos)
-             ? r.erase(it)
-             : std::next(it);
-  return r;
 }
 size_t stages_from_cache(const fs::path& member) {
   size_t n = 0;
@@ -81,12 +72,12 @@ BOOST_AUTO_TEST_CASE(shared_preparation_is_bit_identical_and_built_once) {
       BOOST_CHECK_EQUAL(slurp(members[k] / "log.txt").find("taken from the specimen cache") != std::string::npos,
                         expected[k] > 0);
       BOOST_CHECK_EQUAL(stages_from_cache(fresh / members[k].filename()), 0u);
-      BOOST_CHECK(results_of(members[k]) == results_of(fresh / members[k].filename()));
+      BOOST_CHECK(results_without_timings(members[k]) == results_without_timings(fresh / members[k].filename()));
     }
   }
   // The seeds give different specimens (the cache did not hand seed 6 the specimen of seed 5).
-  BOOST_CHECK(results_of(members[0])["particle_count"] != results_of(members[2])["particle_count"] ||
-              results_of(members[0])["porosity"] != results_of(members[2])["porosity"]);
+  BOOST_CHECK(results_without_timings(members[0])["particle_count"] != results_without_timings(members[2])["particle_count"] ||
+              results_without_timings(members[0])["porosity"] != results_without_timings(members[2])["porosity"]);
 }
 
 BOOST_AUTO_TEST_CASE(kept_cache_is_reused_by_a_later_job) {

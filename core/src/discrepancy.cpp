@@ -270,10 +270,7 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
   log(fmt::format("{} measured curves from {}: calibrate on {}, hold out {}", measured.size(), mfile, train.size(),
                   held.size()));
   const Overrides inherited = {{"settings.fidelity", p.fidelity}, {"settings.seed", std::to_string(p.seed)}};
-  RunOptions sub = options;
-  // Every DEM run of the loop at one set of conditions prepares the same specimen: build it once.
-  const bool own_cache = sub.share_specimens && sub.specimen_cache.empty();
-  if (own_cache) sub.specimen_cache = out / "specimen_cache";
+  RunOptions sub = options;  // its specimen_cache (run_pipeline_file's) is shared by every DEM run of the loop
   size_t dem_runs = 0;
 
   // 1. The base DEM at every measured curve's conditions.
@@ -525,8 +522,6 @@ void run_discrepancy(const Pipeline& p, const PluginRegistry& registry, const Ru
   write_text_atomic((out / "resolved.yaml").string(), resolved_yaml(p));
   log(fmt::format("done in {:.1f} s ({} DEM runs)", wall, dem_runs));
   write_text_atomic((out / "log.txt").string(), log_text);
-  std::error_code ec;
-  if (own_cache) fs::remove_all(sub.specimen_cache, ec);
 }
 
 }  // namespace creepdem

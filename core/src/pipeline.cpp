@@ -466,6 +466,14 @@ void emit_stage(YAML::Emitter& e, const StageSpec& s) {
   }
   e << YAML::EndMap << YAML::EndMap;
 }
+// The global settings of resolved.yaml (seed, temperature, fidelity).
+void emit_settings(YAML::Emitter& e, const Pipeline& p) {
+  e << YAML::Key << "settings" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "seed" << YAML::Value << p.seed;
+  e << YAML::Key << "temperature_c" << YAML::Value << p.temperature_c;
+  e << YAML::Key << "fidelity" << YAML::Value << p.fidelity;
+  e << YAML::EndMap;
+}
 }  // namespace
 
 std::string resolved_yaml(const Pipeline& p) {
@@ -474,11 +482,7 @@ std::string resolved_yaml(const Pipeline& p) {
   e << YAML::Key << "name" << YAML::Value << p.name;
   if (!p.description.empty()) e << YAML::Key << "description" << YAML::Value << p.description;
   e << YAML::Key << "source" << YAML::Value << p.file.string();
-  e << YAML::Key << "settings" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "seed" << YAML::Value << p.seed;
-  e << YAML::Key << "temperature_c" << YAML::Value << p.temperature_c;
-  e << YAML::Key << "fidelity" << YAML::Value << p.fidelity;
-  e << YAML::EndMap;
+  emit_settings(e, p);
   if (!p.overrides.empty()) {
     e << YAML::Key << "overrides" << YAML::Value << YAML::BeginSeq;
     for (const auto& [k, v] : p.overrides) e << fmt::format("{}={}", k, v);
@@ -518,15 +522,10 @@ std::string resolved_yaml(const Pipeline& p) {
   return std::string(e.c_str()) + "\n";
 }
 
-
 std::string stage_prefix_key(const Pipeline& p, size_t last_stage) {
   YAML::Emitter e;
   e << YAML::BeginMap;
-  e << YAML::Key << "settings" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "seed" << YAML::Value << p.seed;
-  e << YAML::Key << "temperature_c" << YAML::Value << p.temperature_c;
-  e << YAML::Key << "fidelity" << YAML::Value << p.fidelity;
-  e << YAML::EndMap;
+  emit_settings(e, p);
   e << YAML::Key << "stages" << YAML::Value << YAML::BeginSeq;
   for (size_t k = 0; k <= last_stage && k < p.stages.size(); ++k) emit_stage(e, p.stages[k]);
   e << YAML::EndSeq << YAML::EndMap;

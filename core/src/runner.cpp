@@ -165,10 +165,13 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
   // A prepared specimen from the cache: the longest prefix of this run's stages that an earlier run of the
   // same job has built (bit-identical to building it again: each stage has its own random stream).
   const bool sharing = opt.share_specimens && !opt.specimen_cache.empty();
+  std::vector<std::string> keys;  // keys[k]: the specimen key after stage k, for the stages that may be shared
+  if (sharing)
+    for (size_t k = 0; k < shareable_stages(p); ++k) keys.push_back(specimen_key(p, k));
   std::vector<bool> from_cache(p.stages.size(), false);
   if (sharing && first_stage == 0) {
-    for (size_t k = shareable_stages(p); k-- > 0;) {
-      const std::string key = specimen_key(p, k);
+    for (size_t k = keys.size(); k-- > 0;) {
+      const std::string& key = keys[k];
       const fs::path file = specimen_file(opt.specimen_cache, key);
       if (!fs::exists(file)) continue;
       CheckpointMeta m;
@@ -223,12 +226,11 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
       write_checkpoint(checkpoint, host, CheckpointMeta{k + 1, resolved, log_text, stage_times});
       last_checkpoint = Clock::now();
     }
-    if (sharing && k < shareable_stages(p)) {
-      const std::string key = specimen_key(p, k);
-      const fs::path file = specimen_file(opt.specimen_cache, key);
+    if (k < keys.size()) {
+      const fs::path file = specimen_file(opt.specimen_cache, keys[k]);
       if (!fs::exists(file)) {
         ensure_writable_dir(opt.specimen_cache);
-        write_checkpoint(file, host, CheckpointMeta{k + 1, key, "", stage_times});
+        write_checkpoint(file, host, CheckpointMeta{k + 1, keys[k], "", stage_times});
       }
     }
   }
@@ -347,8 +349,10 @@ RunSummary run_pipeline_file(const fs::path& file, const PluginRegistry& registr
   const Pipeline p = load_pipeline(file, registry, overrides);
   RunSummary rs;
   rs.out_dir = options.out_dir.empty() ? fs::path("results") / p.name : options.out_dir;
-  // A job of several runs shares its prepared specimens through a cache of its own, removed once it succeeds.
-  if (options.share_specimens && options.specimen_cache.empty() && (!p.studies.empty() || !p.sweep.empty())) {
+  // A job of several runs (a list of studies, a sweep, the discrepancy loop's DEM runs) shares its prepared
+  // specimens through a cache of its own, removed once it succeeds.
+  const bool several_runs = !p.studies.empty() || !p.sweep.empty() || p.discrepancy.present;
+  if (options.share_specimens && options.specimen_cache.empty() && several_runs) {
     RunOptions with_cache = options;
     with_cache.specimen_cache = rs.out_dir / "specimen_cache";
     RunSummary r = run_pipeline_file(file, registry, overrides, with_cache);
