@@ -55,6 +55,19 @@ inline void rotate_into_plane(double* h, V3 n) {
   store(h, now2 > 0 ? std::sqrt(len2 / now2) * v : v);
 }
 
+// cos and sin of the twist angle, which is tiny in every step (a spin times dt): their Taylor series to x^8,
+// exact to rounding below 1e-2 rad, instead of libm's sincos, which took an eighth of the Hooke-box
+// benchmark's time (perf, one thread).
+inline void small_angle_cos_sin(double x, double& c, double& s) {
+  if (std::abs(x) >= 1e-2) {
+    c = std::cos(x), s = std::sin(x);
+    return;
+  }
+  const double x2 = x * x;
+  c = 1 - x2 * (1.0 / 2 - x2 * (1.0 / 24 - x2 * (1.0 / 720 - x2 * (1.0 / 40320))));
+  s = x * (1 - x2 * (1.0 / 6 - x2 * (1.0 / 120 - x2 * (1.0 / 5040))));
+}
+
 // Pairs per block: the block's geometry stays in L1.
 constexpr size_t kBlock = 64;
 
@@ -240,7 +253,8 @@ struct PairKernel {
       V3 spin = load(w + 3 * size_t(i));
       if (j >= 0) spin = spin + load(w + 3 * size_t(j));
       const double twist = 0.5 * dot(spin, n) * dt;
-      const double ct = std::cos(twist), st = std::sin(twist);
+      double ct, st;
+      small_angle_cos_sin(twist, ct, st);
       for (int off : slots) {
         rotate_into_plane(h + off, n);
         if (twist != 0) {
