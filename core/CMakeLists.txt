@@ -35,15 +35,28 @@ else()
   message(STATUS "creepdem: MPI not found, sweeps run on one rank")
 endif()
 
+# An optional library that one source file uses: when its header and library are found (and `extra`, a
+# further condition, holds), it is linked and `source` is compiled with `define`=1; the message says which.
+function(creepdem_optional_library name header header_suffix library source define used_for fallback extra)
+  find_path(${name}_INCLUDE_DIR ${header} PATH_SUFFIXES ${header_suffix})
+  find_library(${name}_LIBRARY ${library})
+  if(${name}_INCLUDE_DIR AND ${name}_LIBRARY AND ${extra})
+    target_include_directories(creepdem_core PRIVATE ${${name}_INCLUDE_DIR})
+    target_link_libraries(creepdem_core PUBLIC ${${name}_LIBRARY})
+    set_source_files_properties(${source} PROPERTIES COMPILE_DEFINITIONS "${define}=1")
+    message(STATUS "creepdem: ${name} found (${${name}_LIBRARY}), ${used_for}")
+  else()
+    message(STATUS "creepdem: ${name} not found, ${fallback}")
+  endif()
+endfunction()
+
 # CHOLMOD (SuiteSparse) for the quasi-static solver's sparse factorisation: supernodal, several times faster
 # than Eigen's simplicial LDL^T on a specimen's stiffness matrix. Optional: without it Eigen's is used.
-find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
-find_library(CHOLMOD_LIBRARY cholmod)
-if(CHOLMOD_INCLUDE_DIR AND CHOLMOD_LIBRARY)
-  target_include_directories(creepdem_core PRIVATE ${CHOLMOD_INCLUDE_DIR})
-  target_link_libraries(creepdem_core PUBLIC ${CHOLMOD_LIBRARY})
-  set_source_files_properties(src/quasi_static.cpp PROPERTIES COMPILE_DEFINITIONS "CREEPDEM_WITH_CHOLMOD=1")
-  message(STATUS "creepdem: CHOLMOD found (${CHOLMOD_LIBRARY}), used by the quasi-static solver")
-else()
-  message(STATUS "creepdem: CHOLMOD not found, the quasi-static solver uses Eigen's SimplicialLDLT")
-endif()
+creepdem_optional_library(CHOLMOD cholmod.h suitesparse cholmod src/quasi_static.cpp CREEPDEM_WITH_CHOLMOD
+  "used by the quasi-static solver" "the quasi-static solver uses Eigen's SimplicialLDLT" TRUE)
+
+# hypre's BoomerAMG, the multigrid preconditioner of the quasi-static solver on large specimens (from
+# QuasiStaticOptions::multigrid_min_dofs unknowns). Optional: without it (or without MPI, which hypre needs)
+# large specimens are factorised like small ones.
+creepdem_optional_library(hypre HYPRE.h hypre HYPRE src/amg_preconditioner.cpp CREEPDEM_WITH_HYPRE
+  "multigrid for large quasi-static solves" "large quasi-static solves are factorised too" MPI_C_FOUND)

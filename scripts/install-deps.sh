@@ -13,6 +13,7 @@ packages=(
   gnuplot-nox
   clang-14 libclang-rt-14-dev libomp-14-dev  # libFuzzer harnesses (scripts/fuzz.sh, test fuzz_readers)
   libsuitesparse-dev libopenblas-dev  # CHOLMOD for the quasi-static solver; OpenBLAS makes it 6x faster
+  libhypre-dev  # BoomerAMG: the quasi-static solver's multigrid preconditioner on large (full-fidelity) specimens
 )
 # Optional extras: set CREEPDEM_EXTRA_PACKAGES="lammps" etc. to add more (used by bench/).
 if [ -n "${CREEPDEM_EXTRA_PACKAGES:-}" ]; then

@@ -14,9 +14,12 @@
 #define BOOST_TEST_MODULE stage_loading
 #include <boost/test/unit_test.hpp>
 
+#include <creepdem/quasi_static.hpp>
+
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "test_stage_lattice_block.hpp"
@@ -33,8 +36,9 @@ const double kTauMortar = 4.57e11 / 705.477e6, kEta1OverE2 = 2.52e12 / 705.477e6
 
 struct CreepRun {
   creepdem::StageHost host;
-  explicit CreepRun(const creepdem::ParamMap& loading)
+  explicit CreepRun(const creepdem::ParamMap& loading, bool multigrid = false)
       : host(test_stage::registry(), 7, 40.0, test_stage::out_dir("stage_loading")) {
+    if (multigrid) host.quasi_static_options.multigrid_min_dofs = 0;  // the large specimens' solver, forced
     test_block::fcc_block(host, 8, 8, 3);
     // `linear` platens: the lattice block carries no preparation preload (the reason for the default `platen`
     // law), and the quasi-static solver needs the shear stiffness a loaded platen contact has at the first step
@@ -116,13 +120,13 @@ BOOST_AUTO_TEST_CASE(bonded_block_creeps_with_a_burgers_curve) {
 // Steps set by accuracy (step_tolerance, the default, up to 600 s) against fixed 10 s steps: the same curve
 // within 1% of strain at every sample of the fixed run (the adaptive curve interpolated linearly), in far fewer
 // steps.
-BOOST_AUTO_TEST_CASE(adaptive_steps_give_the_fixed_step_curve_in_fewer_steps) {
-  const CreepRun fixed({{"dt", num(10.0)}, {"step_tolerance", num(0.0)}});
-  const CreepRun adaptive({});
-  const auto& tf = fixed.host.arrays.at("creep_time_s");
-  const auto& ef = fixed.host.arrays.at("creep_strain");
-  const auto& ta = adaptive.host.arrays.at("creep_time_s");
-  const auto& ea = adaptive.host.arrays.at("creep_strain");
+// Largest relative difference in strain between two runs at the samples of `ref` after the ramp (`other`
+// interpolated linearly), and how many samples were compared.
+std::pair<double, size_t> worst_strain_difference(const CreepRun& ref, const CreepRun& other) {
+  const auto& tf = ref.host.arrays.at("creep_time_s");
+  const auto& ef = ref.host.arrays.at("creep_strain");
+  const auto& ta = other.host.arrays.at("creep_time_s");
+  const auto& ea = other.host.arrays.at("creep_strain");
   double worst = 0;
   size_t compared = 0;
   for (size_t k = 0; k < tf.size(); ++k) {
@@ -133,6 +137,13 @@ BOOST_AUTO_TEST_CASE(adaptive_steps_give_the_fixed_step_curve_in_fewer_steps) {
     worst = std::max(worst, std::abs(e - ef[k]) / ef[k]);
     ++compared;
   }
+  return {worst, compared};
+}
+
+BOOST_AUTO_TEST_CASE(adaptive_steps_give_the_fixed_step_curve_in_fewer_steps) {
+  const CreepRun fixed({{"dt", num(10.0)}, {"step_tolerance", num(0.0)}});
+  const CreepRun adaptive({});
+  const auto [worst, compared] = worst_strain_difference(fixed, adaptive);
   const double steps_fixed = result(fixed.host, "quasi_static_steps");
   const double steps_adaptive = result(adaptive.host, "quasi_static_steps");
   BOOST_TEST_MESSAGE("adaptive: " << steps_adaptive << " steps against " << steps_fixed << " fixed; worst strain "
@@ -143,6 +154,27 @@ BOOST_AUTO_TEST_CASE(adaptive_steps_give_the_fixed_step_curve_in_fewer_steps) {
   BOOST_TEST(result(adaptive.host, "timestep_adaptive") == 1.0);
   BOOST_TEST(result(fixed.host, "timestep_adaptive") == 0.0);
   BOOST_TEST(result(adaptive.host, "servo_max_rel_deviation_hold") < 0.02);
+}
+
+// The solver of large specimens (conjugate gradients preconditioned by hypre's algebraic multigrid, to a
+// relative residual of 1e-5 instead of a factorisation's 1e-9), forced on the block: the factorised run's curve
+// within 0.5% of strain at every sample, with no factorisation.
+BOOST_AUTO_TEST_CASE(multigrid_solver_gives_the_factorised_curve) {
+  if (!creepdem::multigrid_available()) {
+    BOOST_TEST_MESSAGE("this build has no hypre: nothing to compare");
+    return;
+  }
+  const CreepRun multigrid({{"dt", num(10.0)}}, true);
+  const auto [worst, compared] = worst_strain_difference(quasi_static_run(), multigrid);
+  BOOST_TEST_MESSAGE("multigrid: " << result(multigrid.host, "quasi_static_multigrid_setups") << " set-ups, "
+                                   << result(multigrid.host, "quasi_static_cg_iterations_total")
+                                   << " iterations in all; worst strain difference " << worst << " over "
+                                   << compared << " samples");
+  BOOST_TEST(compared >= 150u);
+  BOOST_TEST(worst < 0.005);
+  BOOST_TEST(result(multigrid.host, "quasi_static_factorisations") == 0.0);
+  BOOST_TEST(result(multigrid.host, "quasi_static_multigrid_setups") >= 1.0);
+  BOOST_TEST(result(multigrid.host, "servo_max_rel_deviation_hold") < 0.02);
 }
 
 BOOST_AUTO_TEST_CASE(dynamic_mass_scaled_run_agrees_and_its_inertia_is_small) {

@@ -1,5 +1,7 @@
 #include <creepdem/errors.hpp>
 #include <creepdem/quasi_static.hpp>
+
+#include "amg_preconditioner.hpp"
 #include <fmt/format.h>
 
 #include <Eigen/IterativeLinearSolvers>
@@ -13,6 +15,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 
@@ -93,15 +97,79 @@ void set_blas_threads_for(double factor_bytes) {
 }  // namespace
 
 QuasiStaticSolver::QuasiStaticSolver(World& world, QuasiStaticOptions options) : w_(world), opt_(options) {}
+QuasiStaticSolver::~QuasiStaticSolver() = default;
 
-// K q = f. A sparse Cholesky factorisation when it fits: the packing's rattlers and loosely held clumps give K eigenvalues
-// down at the regularisation (1e-10 of the contacts'), where plain conjugate gradients stall (seen: residual
-// 0.44 after 20000 iterations on the quick creep_validation specimen) while a factorisation does not care.
-// K hardly changes from step to step (the Burger's elements' effective stiffness over dt is fixed for a fixed
-// dt; only the geometry and the contact set drift), so the factor of an earlier K is kept and used as the
-// preconditioner of conjugate gradients on the current one: a few iterations instead of a factorisation
-// (11,215 unknowns on the quick specimen: 0.06 s with CHOLMOD and OpenBLAS, 0.36 s with the reference BLAS).
-// When they do not converge within refactor_iterations (or more, see patience below), K is factorised anew.
+bool multigrid_available() { return AmgPreconditioner::available(); }
+
+// Conjugate gradients preconditioned by one multigrid V-cycle per iteration (large specimens: see
+// QuasiStaticOptions::multigrid_min_dofs). A hierarchy is a preconditioner only, so the one of an earlier K is
+// kept as long as it still does its job, judged in iterations: when a solve needs more than
+// multigrid_resetup_ratio times (plus 10) the iterations of the first solve after the set-up, the next solve
+// sets it up anew. Main solves and corrections keep one each: their matrices differ by the viscous elements'
+// share of every contact, and one hierarchy for both was a poor preconditioner for each (the first full-fidelity
+// step took 816 iterations with one, most of them in corrections that failed and then set up again).
+void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt,
+                                        bool correction, Eigen::VectorXd& q, QuasiStaticStats& stats) {
+  stats.direct = false;
+  stats.multigrid = true;
+  Multigrid& mg = multigrid_[correction ? 1 : 0];
+  const double fnorm = f.norm();
+  const double tolerance = correction ? opt_.correction_tolerance : opt_.multigrid_tolerance;
+  const auto setup = [&] {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!mg.cycle) mg.cycle = std::make_unique<AmgPreconditioner>();
+    mg.cycle->setup(K, walls_);
+    ++stats.multigrid_setups;
+    stats.multigrid_seconds += seconds_since(t0);
+    mg.stale = false;
+    mg.baseline = 0;
+  };
+  bool fresh = false;
+  if (!mg.cycle || !mg.cycle->ready() || mg.cycle->rows() != K.rows() || mg.stale) setup(), fresh = true;
+  // First guess: a main solve starts from the last main solve's answer scaled to this dt (creep increments
+  // change slowly from step to step); a correction, a Newton iteration on a small residual, from zero.
+  Eigen::VectorXd guess = Eigen::VectorXd::Zero(K.rows());
+  if (!correction && main_solution_.size() == K.rows() && main_dt_ > 0) {
+    guess = main_solution_ * (dt / main_dt_);
+    if ((f - K * guess).norm() >= fnorm) guess.setZero();  // worse than nothing
+  }
+  Eigen::VectorXd z, r, p, Ap;
+  const auto pcg = [&] {
+    q = guess;
+    r = f - K * q;
+    mg.cycle->apply(r, z);
+    p = z;
+    double rz = r.dot(z);
+    int it = 0;
+    for (; it < opt_.multigrid_max_iterations && r.norm() > tolerance * fnorm; ++it) {
+      Ap = K * p;
+      const double alpha = rz / p.dot(Ap);
+      q += alpha * p;
+      r -= alpha * Ap;
+      mg.cycle->apply(r, z);
+      const double rz_next = r.dot(z);
+      p = z + (rz_next / rz) * p;
+      rz = rz_next;
+    }
+    stats.cg_iterations += it;
+    stats.cg_error = r.norm() / fnorm;
+    return std::make_pair(q.allFinite() && stats.cg_error <= tolerance, it);
+  };
+  auto [converged, iterations] = pcg();
+  if (!converged && !fresh) {  // an old hierarchy that no longer fits: once more with one of this K
+    setup(), fresh = true;
+    std::tie(converged, iterations) = pcg();
+  }
+  if (!converged)
+    throw Error(fmt::format("quasi-static step at t = {:.6g} s: the equilibrium solve failed ({} multigrid-"
+                            "preconditioned iterations, relative residual {:.3g}); is part of the specimen "
+                            "unsupported?",
+                            w_.time, iterations, stats.cg_error));
+  if (fresh || mg.baseline == 0) mg.baseline = std::max(iterations, 1);
+  else if (iterations > opt_.multigrid_resetup_ratio * mg.baseline + 10) mg.stale = true;
+  if (!correction) main_solution_ = q, main_dt_ = dt;
+}
+
 void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt, int pass,
                               bool correction, Eigen::VectorXd& q, QuasiStaticStats& stats) {
   const auto fail = [&](const std::string& how) {
@@ -109,10 +177,29 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
                             "specimen unsupported?",
                             w_.time, how));
   };
+  if (const char* dump = std::getenv("CREEPDEM_DUMP_K")) {  // debugging aid: K and f of the first solves
+    static int dumped = 0;
+    if (dumped < 40) {
+      const std::string path = fmt::format("{}/K{:03d}.bin", dump, dumped++);
+      if (FILE* out = std::fopen(path.c_str(), "wb")) {
+        const int64_t n = K.rows(), nnz = K.nonZeros(), walls = walls_;
+        std::fwrite(&n, 8, 1, out), std::fwrite(&nnz, 8, 1, out), std::fwrite(&walls, 8, 1, out);
+        std::fwrite(K.outerIndexPtr(), sizeof(int), size_t(n + 1), out);
+        std::fwrite(K.innerIndexPtr(), sizeof(int), size_t(nnz), out);
+        std::fwrite(K.valuePtr(), sizeof(double), size_t(nnz), out);
+        std::fwrite(f.data(), sizeof(double), size_t(n), out);
+        std::fclose(out);
+      }
+    }
+  }
   const double fnorm = f.norm();
   if (fnorm == 0) {
     q = Eigen::VectorXd::Zero(K.rows());
     stats.cg_error = 0;
+    return;
+  }
+  if (AmgPreconditioner::available() && K.rows() >= opt_.multigrid_min_dofs) {
+    solve_multigrid(K, f, dt, correction, q, stats);
     return;
   }
   if (!direct_refused_ && K.rows() <= opt_.direct_max_dofs) {
@@ -276,11 +363,14 @@ void accumulate(QuasiStaticStats& into, const QuasiStaticStats& more) {
   into.corrections += more.corrections;
   into.halvings += more.halvings;
   into.factor_seconds += more.factor_seconds;
+  into.multigrid_setups += more.multigrid_setups;
+  into.multigrid_seconds += more.multigrid_seconds;
   if (more.factor_bytes > 0) into.factor_bytes = more.factor_bytes, into.factor_over_solve = more.factor_over_solve;
   into.cg_error = std::max(into.cg_error, more.cg_error);
   into.residual_after = more.residual_after;
   into.load_error = more.load_error;
   into.dofs = more.dofs, into.contacts = more.contacts, into.direct = more.direct;
+  into.multigrid = more.multigrid;
   into.active_set_passes = std::max(into.active_set_passes, more.active_set_passes);
 }
 }  // namespace

@@ -136,13 +136,15 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
   };
   ProgressLine progress;
   progress.quiet = opt.quiet;
-  // A long stage also leaves its progress in the log, at most once a minute, for runs without a terminal.
+  // A long stage also leaves its progress in the log, at most once a minute, for runs without a terminal; the
+  // log file on disk is brought up to date then too, so `tail OUT/log.txt` follows a run in the background.
   auto last_logged_progress = Clock::now();
   host.on_progress = [&](double f, const std::string& what) {
     progress.update(f, what);
     if (seconds_since(last_logged_progress) >= 60) {
       last_logged_progress = Clock::now();
       log(fmt::format("{:.1f}% {}", 100 * f, what));
+      write_text_atomic((out / "log.txt").string(), log_text);
     }
   };
   host.on_log = [&](const std::string& line) { log(line); };
@@ -211,6 +213,7 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
     if (!opt.quiet) fmt::print(stderr, "{} ...\n", progress.prefix);
     const auto ts = Clock::now();
     log(fmt::format("stage {} ({} {}) starts", st.name, st.plugin, st.loaded->info().version));
+    write_text_atomic((out / "log.txt").string(), log_text);
     try {
       host.run_stage(*st.loaded, st.params, fmt::format("{}:{}: stage '{}'", p.file.string(), st.line, st.name));
     } catch (...) {

@@ -6,6 +6,7 @@
 #include <creepdem/stage_host.hpp>
 #include <fmt/format.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -349,10 +350,26 @@ int c_quasi_static_step(void* h, double dt, int wall, double stress, double area
   return guarded(h, 1, [&] {
     StageHost& host = H(h);
     if (c_interrupted(h)) throw Error("interrupted");  // Ctrl-C / SIGTERM between quasi-static steps
-    if (!host.quasi_static) host.quasi_static = std::make_unique<QuasiStaticSolver>(host.world);
+    if (!host.quasi_static)
+      host.quasi_static = std::make_unique<QuasiStaticSolver>(host.world, host.quasi_static_options);
+    const auto t0 = std::chrono::steady_clock::now();
     const QuasiStaticStats st = host.quasi_static->step(dt, {WallLoad{wall, stress, area}});
+    const double step_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // A slow step says what it spent (large specimens: what decides the wall time, and what to tune).
+    if (step_wall > 30 && host.on_log)
+      host.on_log(fmt::format("quasi-static step to t = {:.6g} s (dt {:.3g} s): {:.1f} s; {} iterations, {} "
+                              "factorisations, {} multigrid set-ups, {} corrections, {} halvings",
+                              host.world.time, dt, step_wall, st.cg_iterations, st.factorisations,
+                              st.multigrid_setups, st.corrections, st.halvings));
     // What the linear solver costs is the first thing to know of a large specimen: say it once.
     const bool announced = host.quasi_static_logged;
+    if (!host.quasi_static_logged && host.on_log && st.multigrid) {
+      host.quasi_static_logged = true;
+      host.on_log(fmt::format("quasi-static: {} unknowns, {} contacts; conjugate gradients preconditioned by "
+                              "algebraic multigrid (hypre BoomerAMG), set up in {:.2f} s, {} iterations in the "
+                              "first step",
+                              st.dofs, st.contacts, st.multigrid_seconds, st.cg_iterations));
+    }
     if (!host.quasi_static_logged && host.on_log && (st.factor_bytes > 0 || (!st.direct && st.cg_iterations > 0))) {
       host.quasi_static_logged = true;
       host.on_log(st.direct ? fmt::format("quasi-static: {} unknowns, {} contacts; sparse factor {:.1f} MB, "
@@ -380,6 +397,7 @@ int c_quasi_static_step(void* h, double dt, int wall, double stress, double area
     add_result("quasi_static_corrections", st.corrections);
     add_result("quasi_static_halvings", st.halvings);
     add_result("quasi_static_cg_iterations_total", st.cg_iterations);
+    if (st.multigrid) add_result("quasi_static_multigrid_setups", st.multigrid_setups);
     if (st.factorisations > 0 && announced && host.on_log && st.factor_seconds > 60)
       host.on_log(fmt::format("quasi-static: factorised again at t = {:.6g} s ({} in this step, {:.1f} s)",
                               host.world.time, st.factorisations, st.factor_seconds));

@@ -37,6 +37,20 @@ struct QuasiStaticOptions {
   // gradients otherwise.
   double direct_max_bytes = 0;
   int direct_max_dofs = 20000000;
+  // From this many unknowns on (and when the build has hypre), conjugate gradients preconditioned by an
+  // algebraic multigrid V-cycle instead of a sparse factorisation: on the full-fidelity specimen (723,643
+  // unknowns) the factor takes 9.3 GB and 116-409 s, and a kept factor stops preconditioning once contacts open
+  // and close; a multigrid set-up took 1.5 s there and 39 cycles reached 1e-5 in 14 s. Below it the factorisation is
+  // faster (11,215 unknowns: 94 cycles to 1e-5 against one 0.05 s factorisation).
+  int multigrid_min_dofs = 200000;
+  // Relative residual of a main (time-advancing) solve with the multigrid preconditioner (corrections use
+  // correction_tolerance): a residual left in the soft modes of rattlers, which the step cap bounds anyway;
+  // cg_tolerance (1e-9) is out of its reach (500 cycles got 1e-8 on 11,215 unknowns).
+  double multigrid_tolerance = 1e-5;
+  int multigrid_max_iterations = 400;
+  // The hierarchy of an earlier K is kept while a main solve needs at most this many times the cycles the first
+  // solve after its set-up needed (plus 10); past that it is set up again from the current K.
+  double multigrid_resetup_ratio = 2.0;
   // Fill-reducing ordering of the factor: AMD below this many unknowns, METIS nested dissection from it on.
   int metis_min_dofs = 100000;
   // Conjugate-gradient iterations, preconditioned by the factor of an earlier step, before refactorising.
@@ -85,6 +99,9 @@ struct QuasiStaticStats {
   int cg_iterations = 0;  // 0 with the direct solver
   double cg_error = 0;    // relative residual of the linear solve (either solver)
   bool direct = false;
+  bool multigrid = false;   // conjugate gradients preconditioned by algebraic multigrid (multigrid_min_dofs)
+  int multigrid_setups = 0;  // multigrid hierarchies built this step
+  double multigrid_seconds = 0;  // their wall time
   int factorisations = 0;  // sparse factorisations this step (0: an earlier factor preconditioned CG)
   int active_set_passes = 1;  // solves taken (see QuasiStaticOptions::active_set_passes)
   size_t dofs = 0, contacts = 0, released = 0;
@@ -99,9 +116,15 @@ struct QuasiStaticStats {
   double load_error = 0;      // largest |force on a loaded wall - its load| after the commit, N
 };
 
+// True when this build has the multigrid preconditioner (hypre).
+bool multigrid_available();
+
+class AmgPreconditioner;
+
 class QuasiStaticSolver {
  public:
   QuasiStaticSolver(World& world, QuasiStaticOptions options = {});
+  ~QuasiStaticSolver();
   // Advances the world by dt in equilibrium with `loads` (other walls held in place).
   QuasiStaticStats step(double dt, const std::vector<WallLoad>& loads);
 
@@ -113,6 +136,18 @@ class QuasiStaticSolver {
              Eigen::VectorXd& q, QuasiStaticStats& stats);
   World& w_;
   QuasiStaticOptions opt_;
+  void solve_multigrid(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt, bool correction,
+                       Eigen::VectorXd& q, QuasiStaticStats& stats);
+  // Multigrid hierarchies of earlier Ks (see solve_multigrid): [0] for main solves (K over the step), [1] for
+  // equilibrium corrections (the instantaneous, elastic K: a matrix of other stiffnesses).
+  struct Multigrid {
+    std::unique_ptr<AmgPreconditioner> cycle;
+    int baseline = 0;    // iterations of the first solve after its set-up
+    bool stale = false;  // set up again before the next solve
+  };
+  Multigrid multigrid_[2];
+  Eigen::VectorXd main_solution_;  // the last main solve's answer and its dt: the next main solve's first guess
+  double main_dt_ = 0;
   struct Factor;                     // the sparse factorisation (CHOLMOD when built with it, else Eigen's)
   struct FactorDeleter {
     void operator()(Factor* f) const;

@@ -77,6 +77,7 @@ class StageHost {
 
   // The quasi-static integrator, made on first use (it keeps a warm start between steps).
   std::unique_ptr<QuasiStaticSolver> quasi_static;
+  QuasiStaticOptions quasi_static_options;  // what the quasi-static solver is made with (tests change them)
   bool quasi_static_logged = false;  // its linear solver (size, factor memory, time) was logged once
 
  private:

@@ -1,0 +1,168 @@
+#include "amg_preconditioner.hpp"
+
+#include <creepdem/errors.hpp>
+#include <creepdem/ranks.hpp>
+#include <fmt/format.h>
+
+#ifdef CREEPDEM_WITH_HYPRE
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
+#include <HYPRE.h>
+#include <HYPRE_parcsr_ls.h>
+#include <mpi.h>
+
+#include <cstdlib>
+#include <mutex>
+#include <numeric>
+#include <vector>
+#endif
+
+namespace creepdem {
+
+#ifdef CREEPDEM_WITH_HYPRE
+namespace {
+// hypre needs MPI initialised (even for one process) and its own HYPRE_Init: done once, on first use, so that a
+// run that never solves a large specimen never touches MPI (ranks.cpp initialises it only under a launcher).
+void init_once() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    ranks::size();  // under a launcher (mpirun, srun) MPI is initialised there, for the sweep's ranks
+    int initialised = 0;
+    MPI_Initialized(&initialised);
+    if (!initialised) {
+      // A plain run is an MPI singleton; "isolated" keeps Open MPI from starting its daemon (orted) for it,
+      // which outlived the run's output pipe under ctest.
+      setenv("OMPI_MCA_ess_singleton_isolated", "1", 0);
+      int provided = 0;
+      MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+      // Finalised at exit unless someone (ranks::finalize) already did.
+      std::atexit([] {
+        int fin = 0;
+        MPI_Finalized(&fin);
+        if (!fin) MPI_Finalize();
+      });
+    }
+    HYPRE_Init();
+  });
+}
+void check(HYPRE_Int code, const char* what) {
+  if (code != 0) {
+    char text[256] = {0};
+    HYPRE_DescribeError(code, text);
+    HYPRE_ClearAllErrors();
+    throw Error(fmt::format("multigrid preconditioner (hypre): {} failed: {}", what, text));
+  }
+}
+}  // namespace
+
+struct AmgPreconditioner::Impl {
+  HYPRE_IJMatrix A_ij = nullptr;
+  HYPRE_ParCSRMatrix A = nullptr;
+  HYPRE_IJVector b_ij = nullptr, x_ij = nullptr;
+  HYPRE_ParVector b = nullptr, x = nullptr;
+  HYPRE_Solver amg = nullptr;
+  Eigen::Index n = 0;
+  std::vector<HYPRE_BigInt> index;  // 0 .. n-1: the rows of a vector, for hypre's IJ get and set
+
+  void release() {
+    if (amg) HYPRE_BoomerAMGDestroy(amg), amg = nullptr;
+    if (A_ij) HYPRE_IJMatrixDestroy(A_ij), A_ij = nullptr, A = nullptr;
+    if (b_ij) HYPRE_IJVectorDestroy(b_ij), b_ij = nullptr, b = nullptr;
+    if (x_ij) HYPRE_IJVectorDestroy(x_ij), x_ij = nullptr, x = nullptr;
+    n = 0;
+  }
+  ~Impl() { release(); }
+
+  HYPRE_IJVector make_vector(HYPRE_ParVector& par) const {
+    HYPRE_IJVector v;
+    check(HYPRE_IJVectorCreate(MPI_COMM_SELF, 0, HYPRE_BigInt(n - 1), &v), "vector creation");
+    HYPRE_IJVectorSetObjectType(v, HYPRE_PARCSR);
+    HYPRE_IJVectorInitialize(v);
+    HYPRE_IJVectorAssemble(v);
+    HYPRE_IJVectorGetObject(v, reinterpret_cast<void**>(&par));
+    return v;
+  }
+};
+
+bool AmgPreconditioner::available() { return true; }
+AmgPreconditioner::AmgPreconditioner() : impl_(std::make_unique<Impl>()) { init_once(); }
+AmgPreconditioner::~AmgPreconditioner() = default;
+bool AmgPreconditioner::ready() const { return impl_->amg != nullptr; }
+Eigen::Index AmgPreconditioner::rows() const { return impl_->n; }
+
+void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index walls) {
+  static_assert(sizeof(HYPRE_BigInt) == sizeof(int) && sizeof(HYPRE_Int) == sizeof(int),
+                "hypre with 32-bit indices (Debian's libhypre-dev) is assumed");
+  Impl& m = *impl_;
+  m.release();
+  const Eigen::Index n = K.rows();
+  m.n = n;
+  // K is symmetric: its column-major arrays are those of its rows, which is what hypre takes.
+  std::vector<HYPRE_Int> row_sizes(static_cast<size_t>(n)), offd(static_cast<size_t>(n), 0);
+  std::vector<HYPRE_BigInt> row_index(static_cast<size_t>(n));
+  for (Eigen::Index r = 0; r < n; ++r)
+    row_sizes[size_t(r)] = K.outerIndexPtr()[r + 1] - K.outerIndexPtr()[r], row_index[size_t(r)] = HYPRE_BigInt(r);
+  check(HYPRE_IJMatrixCreate(MPI_COMM_SELF, 0, HYPRE_BigInt(n - 1), 0, HYPRE_BigInt(n - 1), &m.A_ij),
+        "matrix creation");
+  HYPRE_IJMatrixSetObjectType(m.A_ij, HYPRE_PARCSR);
+  HYPRE_IJMatrixSetDiagOffdSizes(m.A_ij, row_sizes.data(), offd.data());
+  HYPRE_IJMatrixInitialize(m.A_ij);
+  check(HYPRE_IJMatrixSetValues(m.A_ij, HYPRE_Int(n), row_sizes.data(), row_index.data(), K.innerIndexPtr(),
+                                K.valuePtr()),
+        "matrix assembly");
+  check(HYPRE_IJMatrixAssemble(m.A_ij), "matrix assembly");
+  HYPRE_IJMatrixGetObject(m.A_ij, reinterpret_cast<void**>(&m.A));
+  m.index.resize(size_t(n));
+  std::iota(m.index.begin(), m.index.end(), HYPRE_BigInt(0));
+  m.b_ij = m.make_vector(m.b);
+  m.x_ij = m.make_vector(m.x);
+
+  // Settings chosen on the full-fidelity specimen's first K (2026-12-18, one core, another run on the other):
+  // strong threshold 0.6, HMIS coarsening, aggressive on the first level, extended+i interpolation truncated to
+  // 2 entries a row, one l1-Gauss-Seidel sweep each way: set-up 1.5 s, 39 V-cycles to 1e-5 in 14 s. hypre's
+  // other choices tried there: threshold 0.5 or 0.8, 3 or 4 entries a row, no aggressive level (38 cycles,
+  // 35 s), Chebyshev smoothing (73 cycles), l1-Jacobi (304), one function instead of six (35 cycles, 34 s).
+  HYPRE_BoomerAMGCreate(&m.amg);
+  HYPRE_BoomerAMGSetNumFunctions(m.amg, 6);
+  // hypre frees this array with the solver.
+  auto* dof_func = static_cast<HYPRE_Int*>(std::malloc(sizeof(HYPRE_Int) * size_t(n)));
+  for (Eigen::Index d = 0; d < n; ++d) dof_func[d] = d < n - walls ? HYPRE_Int(d % 6) : 0;
+  HYPRE_BoomerAMGSetDofFunc(m.amg, dof_func);
+  HYPRE_BoomerAMGSetStrongThreshold(m.amg, 0.6);
+  HYPRE_BoomerAMGSetCoarsenType(m.amg, 10);
+  HYPRE_BoomerAMGSetInterpType(m.amg, 6);
+  HYPRE_BoomerAMGSetPMaxElmts(m.amg, 2);
+  HYPRE_BoomerAMGSetAggNumLevels(m.amg, 1);
+  HYPRE_BoomerAMGSetRelaxType(m.amg, 8);
+  HYPRE_BoomerAMGSetNumSweeps(m.amg, 1);
+  HYPRE_BoomerAMGSetMaxIter(m.amg, 1);
+  HYPRE_BoomerAMGSetTol(m.amg, 0.0);
+  HYPRE_BoomerAMGSetPrintLevel(m.amg, 0);
+  check(HYPRE_BoomerAMGSetup(m.amg, m.A, m.b, m.x), "multigrid set-up");
+}
+
+void AmgPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
+  const Impl& m = *impl_;
+  if (!m.amg || r.size() != m.n) throw Error("multigrid preconditioner applied before its set-up");
+  // The cycle starts from zero: it is then a fixed linear operator, as conjugate gradients require.
+  HYPRE_ParVectorSetConstantValues(m.x, 0.0);
+  check(HYPRE_IJVectorSetValues(m.b_ij, HYPRE_Int(m.n), m.index.data(), r.data()), "multigrid right-hand side");
+  check(HYPRE_BoomerAMGSolve(m.amg, m.A, m.b, m.x), "multigrid cycle");
+  z.resize(m.n);
+  check(HYPRE_IJVectorGetValues(m.x_ij, HYPRE_Int(m.n), m.index.data(), z.data()), "multigrid result");
+}
+
+#else  // built without hypre
+
+struct AmgPreconditioner::Impl {};
+bool AmgPreconditioner::available() { return false; }
+AmgPreconditioner::AmgPreconditioner() { throw Error("this build has no multigrid preconditioner (hypre)"); }
+AmgPreconditioner::~AmgPreconditioner() = default;
+bool AmgPreconditioner::ready() const { return false; }
+Eigen::Index AmgPreconditioner::rows() const { return 0; }
+void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>&, Eigen::Index) {}
+void AmgPreconditioner::apply(const Eigen::VectorXd&, Eigen::VectorXd&) const {}
+
+#endif
+
+}  // namespace creepdem
