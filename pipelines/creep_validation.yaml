@@ -20,8 +20,9 @@ fidelity:
     stages.gradation.mortar_diameter: 3 mm
   full:
     stages.gradation.mortar_diameter: 1 mm
-    # Each safe point inside the loading stage drops the solver's sparse factor (bit-identical resume), and
-    # at this size one factorisation takes 7-10 minutes: the stage checkpoints at its start only.
+    # Each safe point inside the loading stage drops the solver's preconditioner (bit-identical resume); at
+    # this size that was a 7-10 minute factorisation before the multigrid solver (now a 2-7 s set-up). Kept at
+    # none inside the stage, as in the measured full run of 2026-12-18 (datasets/README.md).
     stages.loading.safe_point_samples: 1000000
 stages:
   - plugin: gradation

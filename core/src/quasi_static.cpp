@@ -1,8 +1,8 @@
 #include <creepdem/errors.hpp>
 #include <creepdem/quasi_static.hpp>
+#include <fmt/format.h>
 
 #include "amg_preconditioner.hpp"
-#include <fmt/format.h>
 
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
@@ -15,8 +15,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <chrono>
 #include <cmath>
 
@@ -103,29 +101,28 @@ bool multigrid_available() { return AmgPreconditioner::available(); }
 
 // Conjugate gradients preconditioned by one multigrid V-cycle per iteration (large specimens: see
 // QuasiStaticOptions::multigrid_min_dofs). A hierarchy is a preconditioner only, so the one of an earlier K is
-// kept as long as it still does its job, judged in iterations: when a solve needs more than
-// multigrid_resetup_ratio times (plus 10) the iterations of the first solve after the set-up, the next solve
-// sets it up anew. Main solves and corrections keep one each: their matrices differ by the viscous elements'
-// share of every contact, and one hierarchy for both was a poor preconditioner for each (the first full-fidelity
-// step took 816 iterations with one, most of them in corrections that failed and then set up again).
+// kept as long as it still does its job, judged in iterations: a solve that has not converged after
+// multigrid_resetup_ratio times (plus 10) the iterations of the first solve after the set-up sets it up anew
+// from its K and goes on from its current iterate. Main solves and corrections keep one each: their matrices
+// differ by the viscous elements' share of every contact, and one hierarchy for both was a poor preconditioner
+// for each (the first full-fidelity step took 816 iterations with one, most of them in corrections).
 void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt,
                                         bool correction, Eigen::VectorXd& q, QuasiStaticStats& stats) {
   stats.direct = false;
   stats.multigrid = true;
   Multigrid& mg = multigrid_[correction ? 1 : 0];
   const double fnorm = f.norm();
-  const double tolerance = correction ? opt_.correction_tolerance : opt_.multigrid_tolerance;
+  const double tolerance = correction ? opt_.multigrid_correction_tolerance : opt_.multigrid_tolerance;
   const auto setup = [&] {
     const auto t0 = std::chrono::steady_clock::now();
     if (!mg.cycle) mg.cycle = std::make_unique<AmgPreconditioner>();
     mg.cycle->setup(K, walls_);
     ++stats.multigrid_setups;
     stats.multigrid_seconds += seconds_since(t0);
-    mg.stale = false;
     mg.baseline = 0;
   };
   bool fresh = false;
-  if (!mg.cycle || !mg.cycle->ready() || mg.cycle->rows() != K.rows() || mg.stale) setup(), fresh = true;
+  if (!mg.cycle || !mg.cycle->ready() || mg.cycle->rows() != K.rows()) setup(), fresh = true;
   // First guess: a main solve starts from the last main solve's answer scaled to this dt (creep increments
   // change slowly from step to step); a correction, a Newton iteration on a small residual, from zero.
   Eigen::VectorXd guess = Eigen::VectorXd::Zero(K.rows());
@@ -133,16 +130,20 @@ void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, co
     guess = main_solution_ * (dt / main_dt_);
     if ((f - K * guess).norm() >= fnorm) guess.setZero();  // worse than nothing
   }
+  // K is symmetric: its arrays read as rows are the same matrix, and Eigen spreads a row-major product over
+  // the threads (the V-cycle itself runs on one: Debian's hypre is built without OpenMP).
+  const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> K_rows(
+      K.rows(), K.cols(), K.nonZeros(), K.outerIndexPtr(), K.innerIndexPtr(), K.valuePtr());
   Eigen::VectorXd z, r, p, Ap;
-  const auto pcg = [&] {
-    q = guess;
-    r = f - K * q;
+  const auto pcg = [&](const Eigen::VectorXd& start, int max_iterations) {
+    q = start;
+    r = f - K_rows * q;
     mg.cycle->apply(r, z);
     p = z;
     double rz = r.dot(z);
     int it = 0;
-    for (; it < opt_.multigrid_max_iterations && r.norm() > tolerance * fnorm; ++it) {
-      Ap = K * p;
+    for (; it < max_iterations && r.norm() > tolerance * fnorm; ++it) {
+      Ap.noalias() = K_rows * p;
       const double alpha = rz / p.dot(Ap);
       q += alpha * p;
       r -= alpha * Ap;
@@ -155,10 +156,14 @@ void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, co
     stats.cg_error = r.norm() / fnorm;
     return std::make_pair(q.allFinite() && stats.cg_error <= tolerance, it);
   };
-  auto [converged, iterations] = pcg();
-  if (!converged && !fresh) {  // an old hierarchy that no longer fits: once more with one of this K
+  // A kept hierarchy gets the iterations it is expected to need; past them it is set up from this K and the
+  // iterations go on from where they are (a set-up costs about as much as 8 iterations at full fidelity).
+  const int expected = int(opt_.multigrid_resetup_ratio * mg.baseline) + 10;
+  auto [converged, iterations] = pcg(guess, fresh ? opt_.multigrid_max_iterations : expected);
+  if (!converged && !fresh) {
     setup(), fresh = true;
-    std::tie(converged, iterations) = pcg();
+    const Eigen::VectorXd reached = q.allFinite() ? q : guess;
+    std::tie(converged, iterations) = pcg(reached, opt_.multigrid_max_iterations);
   }
   if (!converged)
     throw Error(fmt::format("quasi-static step at t = {:.6g} s: the equilibrium solve failed ({} multigrid-"
@@ -166,10 +171,18 @@ void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, co
                             "unsupported?",
                             w_.time, iterations, stats.cg_error));
   if (fresh || mg.baseline == 0) mg.baseline = std::max(iterations, 1);
-  else if (iterations > opt_.multigrid_resetup_ratio * mg.baseline + 10) mg.stale = true;
   if (!correction) main_solution_ = q, main_dt_ = dt;
 }
 
+// K q = f. A sparse Cholesky factorisation when it fits: the packing's rattlers and loosely held clumps give K eigenvalues
+// down at the regularisation (1e-10 of the contacts'), where plain conjugate gradients stall (seen: residual
+// 0.44 after 20000 iterations on the quick creep_validation specimen) while a factorisation does not care.
+// K hardly changes from step to step (the Burger's elements' effective stiffness over dt is fixed for a fixed
+// dt; only the geometry and the contact set drift), so the factor of an earlier K is kept and used as the
+// preconditioner of conjugate gradients on the current one: a few iterations instead of a factorisation
+// (11,215 unknowns on the quick specimen: 0.06 s with CHOLMOD and OpenBLAS, 0.36 s with the reference BLAS).
+// When they do not converge within refactor_iterations (or more, see patience below), K is factorised anew.
+// Large specimens go to solve_multigrid instead.
 void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt, int pass,
                               bool correction, Eigen::VectorXd& q, QuasiStaticStats& stats) {
   const auto fail = [&](const std::string& how) {
@@ -177,21 +190,6 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
                             "specimen unsupported?",
                             w_.time, how));
   };
-  if (const char* dump = std::getenv("CREEPDEM_DUMP_K")) {  // debugging aid: K and f of the first solves
-    static int dumped = 0;
-    if (dumped < 40) {
-      const std::string path = fmt::format("{}/K{:03d}.bin", dump, dumped++);
-      if (FILE* out = std::fopen(path.c_str(), "wb")) {
-        const int64_t n = K.rows(), nnz = K.nonZeros(), walls = walls_;
-        std::fwrite(&n, 8, 1, out), std::fwrite(&nnz, 8, 1, out), std::fwrite(&walls, 8, 1, out);
-        std::fwrite(K.outerIndexPtr(), sizeof(int), size_t(n + 1), out);
-        std::fwrite(K.innerIndexPtr(), sizeof(int), size_t(nnz), out);
-        std::fwrite(K.valuePtr(), sizeof(double), size_t(nnz), out);
-        std::fwrite(f.data(), sizeof(double), size_t(n), out);
-        std::fclose(out);
-      }
-    }
-  }
   const double fnorm = f.norm();
   if (fnorm == 0) {
     q = Eigen::VectorXd::Zero(K.rows());

@@ -40,16 +40,23 @@ struct QuasiStaticOptions {
   // From this many unknowns on (and when the build has hypre), conjugate gradients preconditioned by an
   // algebraic multigrid V-cycle instead of a sparse factorisation: on the full-fidelity specimen (723,643
   // unknowns) the factor takes 9.3 GB and 116-409 s, and a kept factor stops preconditioning once contacts open
-  // and close; a multigrid set-up took 1.5 s there and 39 cycles reached 1e-5 in 14 s. Below it the factorisation is
-  // faster (11,215 unknowns: 94 cycles to 1e-5 against one 0.05 s factorisation).
+  // and close; a multigrid set-up took 1.5 s there and 39 cycles reached 1e-5 in 14 s. Below it the factorisation
+  // is faster (11,215 unknowns: 94 cycles to 1e-5 against one 0.05 s factorisation).
   int multigrid_min_dofs = 200000;
-  // Relative residual of a main (time-advancing) solve with the multigrid preconditioner (corrections use
-  // correction_tolerance): a residual left in the soft modes of rattlers, which the step cap bounds anyway;
-  // cg_tolerance (1e-9) is out of its reach (500 cycles got 1e-8 on 11,215 unknowns).
-  double multigrid_tolerance = 1e-5;
+  // Relative residual of a main (time-advancing) solve with the multigrid preconditioner: the V-cycles reduce
+  // the residual 1e4-fold in ~20 iterations, then slowly (the soft modes of loosely held bodies, which the step
+  // cap bounds anyway); on the quick specimen, main solves accepted at 1e-4 moved the curve by 1.2e-5 of its
+  // strain. cg_tolerance (1e-9) is out of reach (500 cycles got 1e-8 on 11,215 unknowns).
+  double multigrid_tolerance = 1e-4;
+  // ... and of an equilibrium correction with it. A correction's right-hand side is the out-of-balance force
+  // left after the commit, most of it on loosely held bodies, whose soft modes are what a V-cycle reduces
+  // slowest: on the full-fidelity specimen two corrections to 1e-4 took ~190 iterations each against 39 for the
+  // main solve. A correction is a Newton iteration checked by the platen's load error afterwards (another
+  // correction, or a halving, follows when it is not enough), so a 100-fold reduction does its job.
+  double multigrid_correction_tolerance = 1e-2;
   int multigrid_max_iterations = 400;
-  // The hierarchy of an earlier K is kept while a main solve needs at most this many times the cycles the first
-  // solve after its set-up needed (plus 10); past that it is set up again from the current K.
+  // A kept hierarchy gets this many times the iterations its first solve needed (plus 10); a solve that needs
+  // more sets it up again from its own K and goes on from where it is.
   double multigrid_resetup_ratio = 2.0;
   // Fill-reducing ordering of the factor: AMD below this many unknowns, METIS nested dissection from it on.
   int metis_min_dofs = 100000;
@@ -142,8 +149,7 @@ class QuasiStaticSolver {
   // equilibrium corrections (the instantaneous, elastic K: a matrix of other stiffnesses).
   struct Multigrid {
     std::unique_ptr<AmgPreconditioner> cycle;
-    int baseline = 0;    // iterations of the first solve after its set-up
-    bool stale = false;  // set up again before the next solve
+    int baseline = 0;  // iterations of the first solve after its set-up
   };
   Multigrid multigrid_[2];
   Eigen::VectorXd main_solution_;  // the last main solve's answer and its dt: the next main solve's first guess
