@@ -39,18 +39,25 @@ report:
   text: >-
     The paper's laboratory curve (Figure 6) is not published as data; the text gives its initial and isokinetic
     creep rates, which are compared here with ours.
-    Fidelity (measured on 2026-12-18, seed 1, --fidelity quick / default / full): over the loading ramp from
-    0.03 to 0.30 MPa (the first 5 s) the strain grew by 8.8e-5 (quick, 12 x 12 x 24 mm, 2.5 mm mortar
-    spheres), 7.9e-5 (default, 20 x 20 x 40 mm, 3 mm) and 1.43e-4 (full, the paper's 40 x 40 x 80 mm with
-    L = 1 mm): the full specimen is about 1.7 times as compliant, so the Eq. 1 / Eq. 2 conversion does not
-    give the same macro stiffness at every sphere size. The full 3 h test has not been run to the end (its
-    quasi-static solve needs hours on this machine; bench/README.md), so how the creep itself differs is not
-    measured yet.
+    Fidelity (measured on 2026-12-18, seed 1, two threads, --fidelity quick / default / full): strain at the end
+    of the 3 h hold 1.01e-3 (quick, 12 x 12 x 24 mm, 2.5 mm mortar spheres, 1,701 particles), 1.04e-3
+    (default, 20 x 20 x 40 mm, 3 mm, 7,859 particles) and 2.33e-3 (full, the paper's 40 x 40 x 80 mm with
+    L = 1 mm, 169,157 particles, 435,826 bonded contacts); initial creep rate 4.24e-7, 4.49e-7 and
+    9.12e-7 1/s; isokinetic 5.64e-8, 5.74e-8 and 1.39e-7 1/s. The full specimen is about
+    2.2 times as compliant as the default one over the whole test (1.7 times over the loading ramp): the
+    Eq. 1 / Eq. 2 conversion, which sets every contact's stiffness from the sphere size, does not give the same
+    macro stiffness at every sphere size, so the coarse fidelities are stiffer than the paper's specimen. At full
+    fidelity the isokinetic rate (1.39e-7 1/s) is within 2% of the paper's 1.37e-7; the initial rate (9.12e-7)
+    is a quarter of its 3.67e-6 (our rate is the slope over the first samples of the hold; the paper does not
+    say over what time it measured). The dashed curve is the full run's
+    (datasets/creep_validation_full_fidelity.csv; 72 min of loading on two cores).
   figures:
     - {id: strain, title: "Axial strain vs time", paper: "Figure 9: simulated and laboratory creep at 0.6 MPa, 40 C", x: time_s, y: strain, x_label: "time (s)",
-       y_label: "axial strain", curves: "*"}
+       y_label: "axial strain", curves: "*",
+       reference: {csv: ../datasets/creep_validation_full_fidelity.csv, label: "full fidelity, seed 1 (measured here)", curves: "*"}}
     - {id: compliance, title: "Creep compliance vs time", paper: "Figure 9: simulated and laboratory creep at 0.6 MPa, 40 C", x: time_s, y: compliance,
-       x_label: "time (s)", y_label: "creep compliance (1/MPa)", curves: "*"}
+       x_label: "time (s)", y_label: "creep compliance (1/MPa)", curves: "*",
+       reference: {csv: ../datasets/creep_validation_full_fidelity.csv, label: "full fidelity, seed 1 (measured here)", curves: "*"}}
   compare:
     - {key: creep_rate_initial_per_s, label: "initial creep rate", paper: 3.67e-6, unit: "1/s", where: "Section 2.3"}
     - {key: creep_rate_isokinetic_per_s, label: "isokinetic creep rate", paper: 1.37e-7, unit: "1/s", where: "Section 2.3"}
