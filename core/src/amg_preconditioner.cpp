@@ -62,7 +62,7 @@ struct AmgPreconditioner::Impl {
   HYPRE_ParVector b = nullptr, x = nullptr;
   HYPRE_Solver amg = nullptr;
   Eigen::Index n = 0;
-  std::vector<HYPRE_BigInt> index;  // 0 .. n-1: the rows of a vector, for hypre's IJ get and set
+  std::vector<HYPRE_BigInt> index;  // 0 .. n-1: the rows of K and of a vector, for hypre's IJ calls
 
   void release() {
     if (amg) HYPRE_BoomerAMGDestroy(amg), amg = nullptr;
@@ -99,21 +99,19 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
   m.n = n;
   // K is symmetric: its column-major arrays are those of its rows, which is what hypre takes.
   std::vector<HYPRE_Int> row_sizes(static_cast<size_t>(n)), offd(static_cast<size_t>(n), 0);
-  std::vector<HYPRE_BigInt> row_index(static_cast<size_t>(n));
-  for (Eigen::Index r = 0; r < n; ++r)
-    row_sizes[size_t(r)] = K.outerIndexPtr()[r + 1] - K.outerIndexPtr()[r], row_index[size_t(r)] = HYPRE_BigInt(r);
+  for (Eigen::Index r = 0; r < n; ++r) row_sizes[size_t(r)] = K.outerIndexPtr()[r + 1] - K.outerIndexPtr()[r];
+  m.index.resize(size_t(n));
+  std::iota(m.index.begin(), m.index.end(), HYPRE_BigInt(0));
   check(HYPRE_IJMatrixCreate(MPI_COMM_SELF, 0, HYPRE_BigInt(n - 1), 0, HYPRE_BigInt(n - 1), &m.A_ij),
         "matrix creation");
   HYPRE_IJMatrixSetObjectType(m.A_ij, HYPRE_PARCSR);
   HYPRE_IJMatrixSetDiagOffdSizes(m.A_ij, row_sizes.data(), offd.data());
   HYPRE_IJMatrixInitialize(m.A_ij);
-  check(HYPRE_IJMatrixSetValues(m.A_ij, HYPRE_Int(n), row_sizes.data(), row_index.data(), K.innerIndexPtr(),
+  check(HYPRE_IJMatrixSetValues(m.A_ij, HYPRE_Int(n), row_sizes.data(), m.index.data(), K.innerIndexPtr(),
                                 K.valuePtr()),
         "matrix assembly");
   check(HYPRE_IJMatrixAssemble(m.A_ij), "matrix assembly");
   HYPRE_IJMatrixGetObject(m.A_ij, reinterpret_cast<void**>(&m.A));
-  m.index.resize(size_t(n));
-  std::iota(m.index.begin(), m.index.end(), HYPRE_BigInt(0));
   m.b_ij = m.make_vector(m.b);
   m.x_ij = m.make_vector(m.x);
 

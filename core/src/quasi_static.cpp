@@ -94,6 +94,35 @@ void set_blas_threads_for(double factor_bytes) {
 }
 }  // namespace
 
+namespace {
+// Preconditioned conjugate gradients on K q = f from the q given, until the residual is below tolerance x |f| or
+// after max_iterations; precondition(r, z) sets z = M^-1 r. Returns the iterations taken and adds them to stats,
+// whose cg_error becomes the final relative residual. Both solvers use it: the kept factor's and the multigrid's.
+template <class Matrix, class Precondition>
+int conjugate_gradients(const Matrix& K, const Eigen::VectorXd& f, Eigen::VectorXd& q, const Precondition& precondition,
+                        double tolerance, int max_iterations, QuasiStaticStats& stats) {
+  const double fnorm = f.norm();
+  Eigen::VectorXd r = f - K * q, z, Ap;
+  precondition(r, z);
+  Eigen::VectorXd p = z;
+  double rz = r.dot(z);
+  int it = 0;
+  for (; it < max_iterations && r.norm() > tolerance * fnorm; ++it) {
+    Ap.noalias() = K * p;
+    const double alpha = rz / p.dot(Ap);
+    q += alpha * p;
+    r -= alpha * Ap;
+    precondition(r, z);
+    const double rz_next = r.dot(z);
+    p = z + (rz_next / rz) * p;
+    rz = rz_next;
+  }
+  stats.cg_iterations += it;
+  stats.cg_error = r.norm() / fnorm;
+  return it;
+}
+}  // namespace
+
 QuasiStaticSolver::QuasiStaticSolver(World& world, QuasiStaticOptions options) : w_(world), opt_(options) {}
 QuasiStaticSolver::~QuasiStaticSolver() = default;
 
@@ -123,37 +152,21 @@ void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, co
   };
   bool fresh = false;
   if (!mg.cycle || !mg.cycle->ready() || mg.cycle->rows() != K.rows()) setup(), fresh = true;
+  // K is symmetric: its arrays read as rows are the same matrix, and Eigen spreads a row-major product over
+  // the threads (the V-cycle itself runs on one: Debian's hypre is built without OpenMP).
+  const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> K_rows(
+      K.rows(), K.cols(), K.nonZeros(), K.outerIndexPtr(), K.innerIndexPtr(), K.valuePtr());
   // First guess: a main solve starts from the last main solve's answer scaled to this dt (creep increments
   // change slowly from step to step); a correction, a Newton iteration on a small residual, from zero.
   Eigen::VectorXd guess = Eigen::VectorXd::Zero(K.rows());
   if (!correction && main_solution_.size() == K.rows() && main_dt_ > 0) {
     guess = main_solution_ * (dt / main_dt_);
-    if ((f - K * guess).norm() >= fnorm) guess.setZero();  // worse than nothing
+    if ((f - K_rows * guess).norm() >= fnorm) guess.setZero();  // worse than nothing
   }
-  // K is symmetric: its arrays read as rows are the same matrix, and Eigen spreads a row-major product over
-  // the threads (the V-cycle itself runs on one: Debian's hypre is built without OpenMP).
-  const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> K_rows(
-      K.rows(), K.cols(), K.nonZeros(), K.outerIndexPtr(), K.innerIndexPtr(), K.valuePtr());
-  Eigen::VectorXd z, r, p, Ap;
+  const auto cycle = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { mg.cycle->apply(r, z); };
   const auto pcg = [&](const Eigen::VectorXd& start, int max_iterations) {
     q = start;
-    r = f - K_rows * q;
-    mg.cycle->apply(r, z);
-    p = z;
-    double rz = r.dot(z);
-    int it = 0;
-    for (; it < max_iterations && r.norm() > tolerance * fnorm; ++it) {
-      Ap.noalias() = K_rows * p;
-      const double alpha = rz / p.dot(Ap);
-      q += alpha * p;
-      r -= alpha * Ap;
-      mg.cycle->apply(r, z);
-      const double rz_next = r.dot(z);
-      p = z + (rz_next / rz) * p;
-      rz = rz_next;
-    }
-    stats.cg_iterations += it;
-    stats.cg_error = r.norm() / fnorm;
+    const int it = conjugate_gradients(K_rows, f, q, cycle, tolerance, max_iterations, stats);
     return std::make_pair(q.allFinite() && stats.cg_error <= tolerance, it);
   };
   // A kept hierarchy gets the iterations it is expected to need; past them it is set up from this K and the
@@ -170,7 +183,7 @@ void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, co
                             "preconditioned iterations, relative residual {:.3g}); is part of the specimen "
                             "unsupported?",
                             w_.time, iterations, stats.cg_error));
-  if (fresh || mg.baseline == 0) mg.baseline = std::max(iterations, 1);
+  if (fresh) mg.baseline = std::max(iterations, 1);
   if (!correction) main_solution_ = q, main_dt_ = dt;
 }
 
@@ -239,21 +252,8 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
     const auto pcg = [&](int max_it) {
       mark_changed();
       q = precondition(f);
-      Eigen::VectorXd r = f - K * q, z = precondition(r), p = z, Ap;
-      double rz = r.dot(z);
-      int it = 0;
-      for (; it < max_it && r.norm() > opt_.cg_tolerance * fnorm; ++it) {
-        Ap = K * p;
-        const double alpha = rz / p.dot(Ap);
-        q += alpha * p;
-        r -= alpha * Ap;
-        z = precondition(r);
-        const double rz_next = r.dot(z);
-        p = z + (rz_next / rz) * p;
-        rz = rz_next;
-      }
-      stats.cg_iterations += it;
-      stats.cg_error = r.norm() / fnorm;
+      const auto into = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { z = precondition(r); };
+      conjugate_gradients(K, f, q, into, opt_.cg_tolerance, max_it, stats);
       return q.allFinite() && stats.cg_error <= opt_.cg_tolerance;
     };
     // How many iterations to give the kept factor before factorising anew: refactor_iterations, or more when a

@@ -345,6 +345,24 @@ int c_snapshot(void* h, const char* label) {
   });
 }
 
+// What the quasi-static solver's linear solves are and cost, as the first step that shows it found out.
+std::string linear_solver_text(const QuasiStaticStats& st) {
+  if (st.multigrid)
+    return fmt::format("quasi-static: {} unknowns, {} contacts; conjugate gradients preconditioned by algebraic "
+                       "multigrid (hypre BoomerAMG), set up in {:.2f} s, {} iterations in the first step",
+                       st.dofs, st.contacts, st.multigrid_seconds, st.cg_iterations);
+  if (st.direct)
+    return fmt::format("quasi-static: {} unknowns, {} contacts; sparse factor {:.1f} MB, factorised in {:.2f} s (its "
+                       "flops: {:.0f} solves with it)",
+                       st.dofs, st.contacts, st.factor_bytes / 1e6, st.factor_seconds, st.factor_over_solve);
+  return fmt::format("quasi-static: {} unknowns, {} contacts; conjugate gradients ({}), {} iterations in the first step",
+                     st.dofs, st.contacts,
+                     st.factor_bytes > 0
+                         ? fmt::format("the factor would take {:.1f} MB, above the memory budget", st.factor_bytes / 1e6)
+                         : std::string("above direct_max_dofs"),
+                     st.cg_iterations);
+}
+
 int c_quasi_static_step(void* h, double dt, int wall, double stress, double area, double* stats) {
   if (!valid_wall(h, wall)) return 1;
   return guarded(h, 1, [&] {
@@ -363,27 +381,10 @@ int c_quasi_static_step(void* h, double dt, int wall, double stress, double area
                               st.multigrid_setups, st.corrections, st.halvings));
     // What the linear solver costs is the first thing to know of a large specimen: say it once.
     const bool announced = host.quasi_static_logged;
-    if (!host.quasi_static_logged && host.on_log && st.multigrid) {
+    if (!host.quasi_static_logged && host.on_log &&
+        (st.multigrid || st.factor_bytes > 0 || (!st.direct && st.cg_iterations > 0))) {
       host.quasi_static_logged = true;
-      host.on_log(fmt::format("quasi-static: {} unknowns, {} contacts; conjugate gradients preconditioned by "
-                              "algebraic multigrid (hypre BoomerAMG), set up in {:.2f} s, {} iterations in the "
-                              "first step",
-                              st.dofs, st.contacts, st.multigrid_seconds, st.cg_iterations));
-    }
-    if (!host.quasi_static_logged && host.on_log && (st.factor_bytes > 0 || (!st.direct && st.cg_iterations > 0))) {
-      host.quasi_static_logged = true;
-      host.on_log(st.direct ? fmt::format("quasi-static: {} unknowns, {} contacts; sparse factor {:.1f} MB, "
-                                          "factorised in {:.2f} s (its flops: {:.0f} solves with it)",
-                                          st.dofs, st.contacts, st.factor_bytes / 1e6, st.factor_seconds,
-                                          st.factor_over_solve)
-                            : fmt::format("quasi-static: {} unknowns, {} contacts; conjugate gradients ({}), {} "
-                                          "iterations in the first step",
-                                          st.dofs, st.contacts,
-                                          st.factor_bytes > 0 ? fmt::format("the factor would take {:.1f} MB, above "
-                                                                            "the memory budget",
-                                                                            st.factor_bytes / 1e6)
-                                                              : std::string("above direct_max_dofs"),
-                                          st.cg_iterations));
+      host.on_log(linear_solver_text(st));
     }
     // What the solver spent, summed over the run (summary.json): how often it factorised, corrected and
     // halved is what decides the wall time of a large specimen. Kept in the results, which a checkpoint holds,
