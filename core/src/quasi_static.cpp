@@ -85,13 +85,36 @@ namespace {
 // that any other BLAS works too). A small factor's supernodes are too small to share: its BLAS threads only
 // spin while ours work, which on the default creep_validation specimen (a 16 MB factor, two threads) made the
 // loading stage 24.2 s instead of 18.9 s (medians of three runs). A large factor's dense blocks do gain from them.
+bool small_factor(double factor_bytes) { return factor_bytes < 256e6; }
 void set_blas_threads_for(double factor_bytes) {
   using SetThreads = void (*)(int);
   static const auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
   static int current = -1;
-  const int wanted = factor_bytes < 256e6 ? 1 : omp_get_max_threads();
+  const int wanted = small_factor(factor_bytes) ? 1 : omp_get_max_threads();
   if (set && wanted != current) set(wanted), current = wanted;
 }
+
+// CHOLMOD's own OpenMP loops (in its supernodal factorisation) ask for CHOLMOD_OMP_NUM_THREADS threads, a
+// number fixed when it was built (4 in Debian's), whatever omp_set_num_threads says. On a small factor those
+// teams of 4 on 2 cores spend their time waking and parking threads: on the default creep_validation specimen
+// (one thread) the loading stage took 14.7 s against 10.8 s with CHOLMOD kept to one thread (OMP_THREAD_LIMIT=1),
+// a fifth of the samples in futex calls. While one of these is alive, parallel regions run on the calling thread
+// only (no active level allowed); our own code holds none inside it.
+class SerialCholmod {
+ public:
+  explicit SerialCholmod(bool serial) : serial_(serial), saved_(omp_get_max_active_levels()) {
+    if (serial_) omp_set_max_active_levels(0);
+  }
+  ~SerialCholmod() {
+    if (serial_) omp_set_max_active_levels(saved_);
+  }
+  SerialCholmod(const SerialCholmod&) = delete;
+  SerialCholmod& operator=(const SerialCholmod&) = delete;
+
+ private:
+  bool serial_;
+  int saved_;
+};
 }  // namespace
 
 namespace {
@@ -239,6 +262,7 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
       }
     };
     const auto precondition = [&](const Eigen::VectorXd& r) {
+      const SerialCholmod serial(small_factor(factor_bytes_));
       if (changed.empty()) return Eigen::VectorXd(factor_->solve(r));
       Eigen::VectorXd rm = r;
       for (Eigen::Index d : changed) rm.segment(d, group_size(d)).setZero();
@@ -303,10 +327,14 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
         return;
       }
       set_blas_threads_for(bytes);
+      factor_bytes_ = bytes;
       pattern_outer_.assign(K.outerIndexPtr(), K.outerIndexPtr() + K.outerSize() + 1);
       pattern_inner_.assign(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
     }
-    factor_->factorize(K);
+    {
+      const SerialCholmod serial(small_factor(factor_bytes_));
+      factor_->factorize(K);
+    }
     factor_rows_ = K.rows();
     factor_diag_ = K.diagonal();
     factor_over_solve_ = factor_->factor_over_solve();
