@@ -1,4 +1,4 @@
-// Broad phase: a linked-cell grid finds every pair closer than r_i + r_j + skin, and every particle
+// Broad phase: a cell grid finds every pair closer than r_i + r_j + skin, and every particle
 // within r + skin of a wall. The new list is merged with the old one so contacts keep their history;
 // bonded contacts are kept even when they have separated beyond the skin.
 #include <creepdem/errors.hpp>
@@ -56,7 +56,11 @@ void World::rebuild_pairs() {
   }
   double rmax = 0;
   for (size_t p = 0; p < n; ++p) rmax = std::max(rmax, P.radius[p]);
-  const double cell = std::max(2 * rmax + skin_, 1e-12);
+  // Cells half the largest reach (2 rmax + skin) wide, and each particle scans only the cells its own reach
+  // (r + rmax + skin) overlaps: in a specimen most particles are small clump members beside large mortar
+  // spheres, and a grid sized by the largest pair made each of them test ~240 others for ~4 neighbours
+  // (mortar_fill's 470 rebuilds were a fifth of its time).
+  const double cell = std::max(0.5 * (2 * rmax + skin_), 1e-12);
 
   Vec3 lo, hi;
   if (box.enabled) {
@@ -79,13 +83,26 @@ void World::rebuild_pairs() {
     return std::clamp(c, 0, nc[d] - 1);
   };
   const size_t ncell = size_t(nc[0]) * nc[1] * nc[2];
-  std::vector<int32_t> head(ncell, -1), next(n, -1);
-  std::vector<int32_t> cidx(n);
-  for (size_t p = 0; p < n; ++p) {
-    const size_t c = (size_t(cell_of(P.pos[p], 2)) * nc[1] + cell_of(P.pos[p], 1)) * nc[0] + cell_of(P.pos[p], 0);
-    cidx[p] = int32_t(c);
-    next[p] = head[c];
-    head[c] = int32_t(p);
+  // The particles sorted by cell (a counting sort, stable: a cell's particles in index order), with what the
+  // distance test reads copied next to each other: a row of cells is one contiguous run of memory. The linked
+  // list this replaces (a head per cell, a next per particle) spent most of the search waiting on the load of
+  // the next index.
+  std::vector<int32_t> start(ncell + 1, 0), cidx(n);
+#pragma omp parallel for schedule(static)
+  for (size_t p = 0; p < n; ++p)
+    cidx[p] = int32_t((size_t(cell_of(P.pos[p], 2)) * nc[1] + cell_of(P.pos[p], 1)) * nc[0] + cell_of(P.pos[p], 0));
+  for (size_t p = 0; p < n; ++p) ++start[size_t(cidx[p]) + 1];
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  struct Member {
+    double x, y, z, r;
+    int32_t id, clump;
+  };
+  std::vector<Member> sorted(n);
+  {
+    std::vector<int32_t> fill(start.begin(), start.end() - 1);
+    for (size_t p = 0; p < n; ++p)
+      sorted[size_t(fill[size_t(cidx[p])]++)] = {P.pos[p][0], P.pos[p][1], P.pos[p][2], P.radius[p], int32_t(p),
+                                                 P.clump[p]};
   }
   const Vec3 L = box.length();
   // Candidates: every particle's own (i = p), sorted by partner. Particles are split into one contiguous range
@@ -100,37 +117,46 @@ void World::rebuild_pairs() {
     mine.reserve((end - begin) * 8);
     for (size_t p = begin; p < end; ++p) {
       const size_t first = mine.size();
-      const int c0 = cell_of(P.pos[p], 0), c1 = cell_of(P.pos[p], 1), c2 = cell_of(P.pos[p], 2);
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            int q[3] = {c0 + dx, c1 + dy, c2 + dz};
-            int8_t img[3] = {0, 0, 0};
-            bool skip = false;
-            for (int d = 0; d < 3; ++d) {
-              if (q[d] < 0 || q[d] >= nc[d]) {
-                if (!box.enabled) {
-                  skip = true;
-                } else {
-                  img[d] = q[d] < 0 ? -1 : 1;
-                  q[d] -= img[d] * nc[d];
-                }
-              }
-            }
-            if (skip) continue;
-            // With fewer than 3 cells along a periodic axis the same neighbour cell appears twice; the
-            // distance test with the image below keeps each real pair once only when nc >= 3.
-            const size_t c = (size_t(q[2]) * nc[1] + q[1]) * nc[0] + q[0];
-            for (int32_t o = head[c]; o >= 0; o = next[o]) {
-              if (size_t(o) <= p) continue;
-              if (P.clump[p] >= 0 && P.clump[p] == P.clump[o]) continue;  // members of one rigid clump
-              Vec3 d = P.pos[o] - P.pos[p];
-              // j's image shift: j lies in the cell across the boundary, seen from p's side.
-              if (box.enabled) d += Vec3(img[0] * L[0], img[1] * L[1], img[2] * L[2]);
-              const double reach = P.radius[p] + P.radius[o] + skin_;
-              if (d.squaredNorm() < reach * reach) mine.push_back({int32_t(p), o, {img[0], img[1], img[2]}});
-            }
+      const double px = P.pos[p][0], py = P.pos[p][1], pz = P.pos[p][2], pr = P.radius[p];
+      const int32_t pclump = P.clump[p];
+      // The cells p's reach overlaps along each axis, unwrapped (a periodic box's images lie outside 0..nc-1);
+      // a hair wider than exact, so that rounding at a cell face cannot lose a pair.
+      const double reach_p = pr + rmax + skin_;
+      int first_cell[3], last_cell[3];
+      for (int d = 0; d < 3; ++d) {
+        const double x = (P.pos[p][d] - lo[d]) / cw[d], span = reach_p / cw[d];
+        first_cell[d] = int(std::floor(x - span - 1e-9)), last_cell[d] = int(std::floor(x + span + 1e-9));
+        if (!box.enabled) first_cell[d] = std::max(first_cell[d], 0), last_cell[d] = std::min(last_cell[d], nc[d] - 1);
+      }
+      // Along x, consecutive cells of one image are consecutive in `sorted`: one run of memory each.
+      const auto scan_run = [&](size_t c_first, size_t c_last, const int8_t img[3]) {
+        // j's image shift: j lies across the periodic boundary, seen from p's side.
+        const double sx = img[0] * L[0], sy = img[1] * L[1], sz = img[2] * L[2];
+        for (int32_t e = start[c_first], e_end = start[c_last + 1]; e < e_end; ++e) {
+          const Member& m = sorted[size_t(e)];
+          if (size_t(m.id) <= p) continue;
+          if (pclump >= 0 && pclump == m.clump) continue;  // members of one rigid clump
+          const double ex = m.x - px + sx, ey = m.y - py + sy, ez = m.z - pz + sz;
+          const double reach = pr + m.r + skin_;
+          if (ex * ex + ey * ey + ez * ez < reach * reach) mine.push_back({int32_t(p), m.id, {img[0], img[1], img[2]}});
+        }
+      };
+      const auto wrap = [&](int q, int d, int8_t& img) {
+        const int k = q >= 0 ? q / nc[d] : -((-q + nc[d] - 1) / nc[d]);  // floor(q / nc)
+        img = int8_t(k);
+        return q - k * nc[d];
+      };
+      for (int qz = first_cell[2]; qz <= last_cell[2]; ++qz)
+        for (int qy = first_cell[1]; qy <= last_cell[1]; ++qy) {
+          int8_t img[3] = {0, 0, 0};
+          const size_t row = (size_t(wrap(qz, 2, img[2])) * nc[1] + size_t(wrap(qy, 1, img[1]))) * nc[0];
+          for (int qx = first_cell[0]; qx <= last_cell[0];) {
+            const int wx = wrap(qx, 0, img[0]);
+            const int run = std::min(last_cell[0] - qx, nc[0] - 1 - wx);  // up to the box's face
+            scan_run(row + size_t(wx), row + size_t(wx + run), img);
+            qx += run + 1;
           }
+        }
       for (size_t w = 0; w < walls.size(); ++w) {
         if (!walls[w].enabled) continue;
         const double s = (P.pos[p] - walls[w].point).dot(walls[w].normal);
