@@ -78,3 +78,15 @@ BOOST_AUTO_TEST_CASE(same_thread_count_is_bit_identical) {
   BOOST_TEST(c.last.pressure == a.last.pressure, tt::tolerance(1e-9));
   BOOST_TEST(c.last.kinetic_energy == a.last.kinetic_energy, tt::tolerance(1e-6));
 }
+
+BOOST_AUTO_TEST_CASE(batched_law_call_gives_the_per_contact_calls_forces) {
+  // The law's batched call (ABI 1.1) and one call per contact (a plugin of ABI 1.0): the same arithmetic in
+  // the same order, so the same bits after 20 steps of every contact of the box.
+  HookeBoxOptions single = options(20, 1);
+  single.batched_law = false;
+  const HookeBoxResult a = run_hooke_box(options(20, 1)), b = run_hooke_box(single);
+  BOOST_TEST(a.last.contacts > 60000u);
+  BOOST_TEST(same_bits(a.last.pressure, b.last.pressure));
+  BOOST_TEST(same_bits(a.last.kinetic_energy, b.last.kinetic_energy));
+  BOOST_TEST(a.last.contacts == b.last.contacts);
+}

@@ -16,7 +16,7 @@ struct BenchArgs {
   uint64_t steps = 5000;
   int threads = 0;
   uint64_t sample_every = 0;
-  bool json = false;
+  bool json = false, per_contact_law = false;
 };
 
 void print_text(const HookeBoxResult& r) {
@@ -62,12 +62,16 @@ std::function<int()> add_bench_command(CLI::App& app, const Common& common) {
   hb->add_option("--sample-every", args->sample_every,
                  "print step, pressure, contacts every this many steps (untimed; text output only)");
   hb->add_flag("--json", args->json, "print one JSON object");
+  hb->add_flag("--per-contact-law", args->per_contact_law,
+               "call the contact law once per contact (as for a plugin of ABI 1.0), not once per block: what the "
+               "batched call gains");
   return [args, &common]() -> int {
     HookeBoxOptions o;
     o.packing = args->packing;
     o.plugin_dirs = common.plugin_dirs();
     o.steps = args->steps;
     o.threads = args->threads;
+    o.batched_law = !args->per_contact_law;
     o.sample_every = args->json ? 0 : args->sample_every;
     auto trace = [](const HookeBoxSample& s) {
       fmt::print("step {:>7}  pressure {:.4f} Pa  pzz {:.4f} Pa  contacts {}  ke {:.9g} J\n", s.step, s.pressure,

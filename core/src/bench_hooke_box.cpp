@@ -120,7 +120,9 @@ HookeBoxResult run_hooke_box(const HookeBoxOptions& o, const std::function<void(
   set("k_n", o.k_n), set("k_s", o.k_t), set("friction", o.friction), set("gamma_n", o.gamma_n);
   set("gamma_t", 0.0), set("limit_damping", 0.0);  // LAMMPS' gran/hooke/history neither damps shear nor clips
   const ResolvedParams params = resolve_params(linear.info(), given, "bench hooke-box");
-  w.assign(kAggregate, kAggregate, w.add_model(&linear.info(), params.numbers));
+  const int model = w.add_model(&linear.info(), params.numbers);
+  if (!o.batched_law) w.models[size_t(model)].compute_batch = nullptr;
+  w.assign(kAggregate, kAggregate, model);
 
   w.settings.dt = o.dt;
   w.settings.skin = o.skin;

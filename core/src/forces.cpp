@@ -8,7 +8,7 @@
 //   2. non-contacts: no force, and a contact that has just ended forgets its history;
 //   3. the contact law's input for every contact (relative velocity at the contact point, effective mass);
 //   4. new contacts get their model and history; tangent histories are turned into the tangent plane;
-//   5. the contact laws;
+//   5. the contact laws, one call per run of contacts of one model (ABI 1.1's batched call);
 //   6. forces stored in the pair list (fn, fs, normal, overlap: what diagnostics read) and added to both sides.
 // Short passes let the processor overlap the work of many contacts (square roots, divisions, the law's
 // call) instead of running one long dependent chain per contact.
@@ -81,6 +81,8 @@ struct BlockGeometry {
   creepdem_contact_input input[kBlock];
   uint8_t assigned[kBlock];  // 0: no model assigned for this contact's phases (an error, reported after)
   creepdem_contact_output output[kBlock];
+  const double* law_params[kBlock];  // each contact's parameter set and history, as the batched law call takes them
+  double* law_history[kBlock];
 };
 
 // Where one thread adds its pairs' forces (x, y, z per particle or wall).
@@ -265,14 +267,30 @@ struct PairKernel {
     }
   }
 
-  // Pass 5: every contact through its law.
+  // Pass 5: every contact through its law: one call per run of consecutive contacts of one model (a block is
+  // mostly one run), or one per contact for a plugin without the batched call.
   void laws(BlockGeometry& g) const {
     for (size_t c = 0; c < g.contacts; ++c) {
-      if (!g.assigned[c]) continue;
-      const size_t k = g.contact[c];
-      const ContactModel& m = models[model[k]];
       g.output[c] = creepdem_contact_output{};
-      m.info->contact->compute(m.params(param_set[k]), &g.input[c], history + k * H, &g.output[c]);
+      const size_t k = g.contact[c];
+      g.law_params[c] = g.assigned[c] ? models[model[k]].params(param_set[k]) : nullptr;
+      g.law_history[c] = history + k * H;
+    }
+    for (size_t c = 0; c < g.contacts;) {
+      if (!g.assigned[c]) {
+        ++c;
+        continue;
+      }
+      const uint16_t mk = model[g.contact[c]];
+      size_t end = c + 1;
+      while (end < g.contacts && g.assigned[end] && model[g.contact[end]] == mk) ++end;
+      const ContactModel& m = models[mk];
+      if (m.compute_batch) {
+        m.compute_batch(g.law_params + c, g.input + c, g.law_history + c, g.output + c, int(end - c));
+      } else {
+        for (size_t b = c; b < end; ++b) m.info->contact->compute(g.law_params[b], &g.input[b], g.law_history[b], &g.output[b]);
+      }
+      c = end;
     }
   }
 

@@ -35,6 +35,7 @@ struct HookeBoxOptions {
   double dt = 1e-6;             // s
   double strain_rate = -1.0;    // 1/s, true strain rate of the z length
   double skin = 1e-4;           // m, LAMMPS' `neighbor 0.1e-3 bin`
+  bool batched_law = true;      // false: the law called once per contact, as for a plugin of ABI 1.0
 };
 
 // One diagnostic point, measured as LAMMPS' thermo output at the end of a step.

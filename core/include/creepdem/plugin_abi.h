@@ -22,7 +22,7 @@ extern "C" {
 #endif
 
 #define CREEPDEM_ABI_MAJOR 1
-#define CREEPDEM_ABI_MINOR 0
+#define CREEPDEM_ABI_MINOR 1
 #define CREEPDEM_PLUGIN_ENTRY_SYMBOL "creepdem_plugin_entry"
 
 #if defined(_WIN32)
@@ -104,6 +104,12 @@ typedef struct creepdem_contact_vtable {
   void (*stiffness)(const double* params, double* k_normal, double* k_shear);
   /* Elastic energy stored in the contact (J), used for energy checks; may be NULL. */
   double (*stored_energy)(const double* params, const creepdem_contact_input* in, const double* history);
+  /* ABI 1.1 (read only from plugins that declare abi_minor >= 1): `compute` for `count` contacts at once,
+   * contact c with params[c], in[c], history[c] and out[c] (out zeroed by the engine), so that the call is
+   * paid once per block of contacts instead of once per contact. Must give exactly what `compute` gives;
+   * may be NULL, and the engine then calls `compute` for each contact. */
+  void (*compute_batch)(const double* const* params, const creepdem_contact_input* in, double* const* history,
+                        creepdem_contact_output* out, int count);
 } creepdem_contact_vtable;
 
 struct creepdem_host_api; /* defined in stage_abi.h: what a stage may do to the specimen */

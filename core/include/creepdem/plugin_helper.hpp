@@ -87,6 +87,12 @@ template <class Law> struct ContactThunks {
   static void compute(const double* p, const creepdem_contact_input* in, double* h, creepdem_contact_output* out) {
     Law::compute(p, *in, h, *out);
   }
+  // The same law, one call for a block of contacts: the engine's per-contact indirect call was a tenth of
+  // the Hooke-box benchmark's time, and Law::compute can be inlined here.
+  static void compute_batch(const double* const* p, const creepdem_contact_input* in, double* const* h,
+                            creepdem_contact_output* out, int count) {
+    for (int c = 0; c < count; ++c) Law::compute(p[c], in[c], h[c], out[c]);
+  }
   static void stiffness(const double* p, double* kn, double* ks) { Law::stiffness(p, *kn, *ks); }
   static double energy(const double* p, const creepdem_contact_input* in, const double* h) {
     if constexpr (has_energy<Law>::value) return Law::stored_energy(p, *in, h);
@@ -103,6 +109,7 @@ template <class Law> struct ContactThunks {
       v.check_params = &check;
       v.init_history = &init;
       v.compute = &compute;
+      v.compute_batch = &compute_batch;
       v.stiffness = &stiffness;
       v.stored_energy = has_energy<Law>::value ? &energy : nullptr;
       return v;

@@ -95,6 +95,9 @@ struct ContactModel {
   const double* params(uint32_t set) const { return param_table.data() + size_t(set) * param_count; }
   uint32_t add_param_set(const std::vector<double>& p);
   double kn0 = 0, ks0 = 0;  // stiffness of set 0 (for time steps)
+  // The law's call for a block of contacts (plugin_abi.h), or null: then `compute`, one contact at a time.
+  void (*compute_batch)(const double* const*, const creepdem_contact_input*, double* const*, creepdem_contact_output*,
+                        int) = nullptr;
 };
 
 enum ContactFlags : uint8_t { kActive = 1, kBonded = 2 };
