@@ -105,15 +105,17 @@ void World::rebuild_pairs() {
                                                  P.clump[p]};
   }
   const Vec3 L = box.length();
-  // Candidates: every particle's own (i = p), sorted by partner. Particles are split into one contiguous range
-  // per thread and the ranges' lists joined in order, so the list is sorted by (i, j) and the same for any
-  // thread count.
-  std::vector<std::vector<Candidate>> parts(static_cast<size_t>(omp_get_max_threads()));
-#pragma omp parallel
-  {
-    const size_t t = size_t(omp_get_thread_num()), nt = size_t(omp_get_num_threads());
+  // Candidates: every particle's own (i = p), sorted by partner. Particles are split into chunks of consecutive
+  // indices that the threads take as they come free (a clump member and a mortar sphere cost very different
+  // amounts: one range per thread left one thread waiting for the other), and the chunks' lists are joined in
+  // order, so the list is sorted by (i, j) and the same for any thread count and timing.
+  constexpr size_t kChunk = 256;
+  const size_t chunks = (n + kChunk - 1) / kChunk;
+  std::vector<std::vector<Candidate>> parts(chunks);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (size_t t = 0; t < chunks; ++t) {
     std::vector<Candidate>& mine = parts[t];
-    const size_t begin = n * t / nt, end = n * (t + 1) / nt;
+    const size_t begin = t * kChunk, end = std::min(n, begin + kChunk);
     mine.reserve((end - begin) * 8);
     for (size_t p = begin; p < end; ++p) {
       const size_t first = mine.size();

@@ -146,6 +146,40 @@ int conjugate_gradients(const Matrix& K, const Eigen::VectorXd& f, Eigen::Vector
 }
 }  // namespace
 
+// K from triplets_. Sorting a million triplets into a sparse matrix (Eigen's setFromTriplets) was a sixth of
+// the default creep_validation's loading stage, and most steps and active-set passes list the same rows and
+// columns as the last one (released contacts stay in K with zero weight). Such a list is added up through the
+// map the last sort left: each triplet's place in K's values, the first of an entry setting it and the others
+// adding to it in list order, as setFromTriplets sums duplicates, so K is the same to the bit.
+const Eigen::SparseMatrix<double>& QuasiStaticSolver::assemble(Eigen::Index n) {
+  const auto& trip = triplets_;
+  const size_t m = trip.size();
+  bool same = assembled_.rows() == n && assembly_rows_.size() == m;
+  for (size_t t = 0; same && t < m; ++t) same = trip[t].row() == assembly_rows_[t] && trip[t].col() == assembly_cols_[t];
+  if (same) {
+    double* value = assembled_.valuePtr();
+    for (size_t t = 0; t < m; ++t) {
+      double& v = value[assembly_slot_[t]];
+      v = assembly_first_[t] ? trip[t].value() : v + trip[t].value();
+    }
+    return assembled_;
+  }
+  assembled_.resize(n, n);
+  assembled_.setFromTriplets(trip.begin(), trip.end());
+  assembly_rows_.resize(m), assembly_cols_.resize(m), assembly_slot_.resize(m), assembly_first_.resize(m);
+  std::vector<uint8_t> seen(size_t(assembled_.nonZeros()), 0);
+  const int* outer = assembled_.outerIndexPtr();
+  const int* inner = assembled_.innerIndexPtr();
+  for (size_t t = 0; t < m; ++t) {
+    const int r = trip[t].row(), c = trip[t].col();
+    const int slot = int(std::lower_bound(inner + outer[c], inner + outer[c + 1], r) - inner);
+    assembly_rows_[t] = r, assembly_cols_[t] = c, assembly_slot_[t] = slot;
+    assembly_first_[t] = !seen[size_t(slot)];
+    seen[size_t(slot)] = 1;
+  }
+  return assembled_;
+}
+
 QuasiStaticSolver::QuasiStaticSolver(World& world, QuasiStaticOptions options) : w_(world), opt_(options) {}
 QuasiStaticSolver::~QuasiStaticSolver() = default;
 
@@ -670,8 +704,7 @@ QuasiStaticStats QuasiStaticSolver::advance(double dt, const std::vector<WallLoa
     for (int d = 0; d < 6 * nb; ++d)
       trip.emplace_back(d, d, d % 6 < 3 ? 1e-10 * mean_t : 1e-10 * mean_r + opt_.spin_regularisation * diag[d]);
     for (size_t l = 0; l < loads.size(); ++l) trip.emplace_back(6 * nb + int(l), 6 * nb + int(l), 1e-10 * mean_t);
-    Eigen::SparseMatrix<double> K(ndof, ndof);
-    K.setFromTriplets(trip.begin(), trip.end());
+    const Eigen::SparseMatrix<double>& K = assemble(ndof);
 
     walls_ = Eigen::Index(loads.size());
     solve(K, f, dt, pass, !advance_time, q, stats);

@@ -168,6 +168,12 @@ class QuasiStaticSolver {
   bool direct_refused_ = false;  // the factor was predicted above direct_max_bytes: conjugate gradients from then on
   Eigen::VectorXd last_solution_;  // warm start: creep increments change slowly from step to step
   std::vector<Eigen::Triplet<double>> triplets_;  // K's entries (see advance), kept for their memory
+  // K from the triplets, by a map from the last sorted assembly when the triplets' rows and columns are those
+  // of that one (no contact gained or lost since): see assemble.
+  const Eigen::SparseMatrix<double>& assemble(Eigen::Index n);
+  Eigen::SparseMatrix<double> assembled_;
+  std::vector<int32_t> assembly_rows_, assembly_cols_, assembly_slot_;  // per triplet: row, column, place in K
+  std::vector<uint8_t> assembly_first_;  // 1: the triplet is its entry's first (sets it), 0: it adds
   std::vector<std::unique_ptr<World>> snapshots_;  // states before a step, one per halving depth (see step_within)
   double last_dt_ = 1;
 };
