@@ -31,6 +31,14 @@ inline nlohmann::json results_without_timings(const std::filesystem::path& run_d
 // A small real specimen (10 mm cube, 2.5 mm mortar spheres; about 100 particles) from the first four stages of
 // every study, for tests of what the runner does with a whole pipeline (resume, specimen cache): append the
 // loading and postprocess stages.
+// How many stages of a run came from the specimen cache (its summary marks them).
+inline size_t stages_from_cache(const std::filesystem::path& run_dir) {
+  size_t n = 0;
+  const auto summary = nlohmann::json::parse(slurp(run_dir / "summary.json"));  // kept: the loop refers into it
+  for (const auto& st : summary["stages"]) n += st.value("from_specimen_cache", false) ? 1 : 0;
+  return n;
+}
+
 inline const char* kSmallSpecimenStages = R"(stages:
   - plugin: gradation
     params: {sieves: "2.36:100,1.18:99,0.075:16.9", lx: 10 mm, ly: 10 mm, lz: 10 mm, mortar_diameter: 2.5 mm}

@@ -2,7 +2,8 @@
 // sweep over the loading stress is run with the cache and without it; curves.csv and every member's results
 // must be identical, the later members must say that their preparation came from the cache (and not build
 // it: their summaries mark those stages), and the cache folder must be gone when the sweep ends. A member
-// whose preparation differs (another seed) must build its own.
+// whose preparation differs (another seed) must build its own. Run two at a time (--jobs 2, worker processes),
+// the same sweep must give the same files, each seed's second member waiting for the first one's specimen.
 #define BOOST_TEST_MODULE specimen_cache
 #include <boost/test/unit_test.hpp>
 #include <nlohmann/json.hpp>
@@ -20,6 +21,7 @@ namespace fs = std::filesystem;
 namespace {
 using test_files::results_without_timings;
 using test_files::slurp;
+using test_files::stages_from_cache;
 const fs::path kDir = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / "specimen_cache";
 
 const std::string kPipeline = std::string("name: cache_small\nsettings: {seed: 5, temperature_c: 40}\n") +
@@ -31,18 +33,34 @@ sweep:
   stages.loading.stress: [0.4 MPa, 0.8 MPa]
 )";
 
-int run(const fs::path& out, const std::string& extra) {
+int run(const fs::path& out, const std::string& extra, const std::string& threads = "--threads 1") {
   const std::string cmd = std::string(CREEPDEM_BINARY_DIR "/bin/creepdem run ") + (kDir / "p.yaml").string() +
-                          " --out " + out.string() + " --quiet --no-snapshots --no-report --threads 1 " + extra +
+                          " --out " + out.string() + " --quiet --no-snapshots --no-report " + threads + " " + extra +
                           " > " + (out.string() + ".log") + " 2>&1";
   return std::system(cmd.c_str());
 }
-size_t stages_from_cache(const fs::path& member) {
-  size_t n = 0;
-  const auto summary = nlohmann::json::parse(slurp(member / "summary.json"));  // kept: the loop refers into it
-  for (const auto& st : summary["stages"])
-    n += st.value("from_specimen_cache", false) ? 1 : 0;
-  return n;
+// The sweep in `out` against `reference`: the same assembled files and member results, no cache left behind,
+// and the members in order (seed 5 at 0.4 and 0.8 MPa, then seed 6 at both) taking the four preparation stages
+// from the cache exactly when they are the second of their seed. Returns the member folders.
+std::vector<fs::path> same_files_and_shared(const fs::path& out, const fs::path& reference) {
+  BOOST_CHECK(slurp(out / "curves.csv") == slurp(reference / "curves.csv"));
+  BOOST_CHECK(slurp(out / "sweep_summary.json") == slurp(reference / "sweep_summary.json"));
+  BOOST_CHECK(!fs::exists(out / "specimen_cache"));
+  std::vector<fs::path> members;
+  for (const auto& e : fs::directory_iterator(out))
+    if (e.is_directory()) members.push_back(e.path());
+  std::sort(members.begin(), members.end());
+  BOOST_REQUIRE_EQUAL(members.size(), 4u);
+  const size_t expected[4] = {0, 4, 0, 4};
+  for (size_t k = 0; k < members.size(); ++k) {
+    BOOST_TEST_CONTEXT(members[k].filename().string()) {
+      BOOST_CHECK_EQUAL(stages_from_cache(members[k]), expected[k]);
+      BOOST_CHECK_EQUAL(slurp(members[k] / "log.txt").find("taken from the specimen cache") != std::string::npos,
+                        expected[k] > 0);
+      BOOST_CHECK(results_without_timings(members[k]) == results_without_timings(reference / members[k].filename()));
+    }
+  }
+  return members;
 }
 }  // namespace
 
@@ -54,27 +72,8 @@ BOOST_AUTO_TEST_CASE(shared_preparation_is_bit_identical_and_built_once) {
   BOOST_REQUIRE_EQUAL(run(cached, ""), 0);
   BOOST_REQUIRE_EQUAL(run(fresh, "--no-specimen-cache"), 0);
 
-  BOOST_CHECK(slurp(cached / "curves.csv") == slurp(fresh / "curves.csv"));
-  BOOST_CHECK(slurp(cached / "sweep_summary.json") == slurp(fresh / "sweep_summary.json"));
-  BOOST_CHECK(!fs::exists(cached / "specimen_cache"));
-
-  // Members in order: seed 5 at 0.4 and 0.8 MPa, then seed 6 at both. The first of each seed builds the four
-  // preparation stages; the second takes them from the cache.
-  std::vector<fs::path> members;
-  for (const auto& e : fs::directory_iterator(cached))
-    if (e.is_directory()) members.push_back(e.path());
-  std::sort(members.begin(), members.end());
-  BOOST_REQUIRE_EQUAL(members.size(), 4u);
-  const size_t expected[4] = {0, 4, 0, 4};
-  for (size_t k = 0; k < members.size(); ++k) {
-    BOOST_TEST_CONTEXT(members[k].filename().string()) {
-      BOOST_CHECK_EQUAL(stages_from_cache(members[k]), expected[k]);
-      BOOST_CHECK_EQUAL(slurp(members[k] / "log.txt").find("taken from the specimen cache") != std::string::npos,
-                        expected[k] > 0);
-      BOOST_CHECK_EQUAL(stages_from_cache(fresh / members[k].filename()), 0u);
-      BOOST_CHECK(results_without_timings(members[k]) == results_without_timings(fresh / members[k].filename()));
-    }
-  }
+  const std::vector<fs::path> members = same_files_and_shared(cached, fresh);
+  for (const auto& m : members) BOOST_CHECK_EQUAL(stages_from_cache(fresh / m.filename()), 0u);
   // The seeds give different specimens (the cache did not hand seed 6 the specimen of seed 5).
   BOOST_CHECK(results_without_timings(members[0])["particle_count"] != results_without_timings(members[2])["particle_count"] ||
               results_without_timings(members[0])["porosity"] != results_without_timings(members[2])["porosity"]);
@@ -90,4 +89,13 @@ BOOST_AUTO_TEST_CASE(kept_cache_is_reused_by_a_later_job) {
   for (const auto& e : fs::directory_iterator(b))
     if (e.is_directory()) BOOST_CHECK_EQUAL(stages_from_cache(e.path()), 4u);
   BOOST_CHECK(slurp(a / "curves.csv") == slurp(b / "curves.csv"));
+}
+
+BOOST_AUTO_TEST_CASE(two_jobs_give_the_serial_files_and_still_share) {
+  // --threads 2 --jobs 2: two worker processes of one thread each, against the serial run at one thread above.
+  const fs::path jobs = kDir / "jobs", serial = kDir / "cached";
+  BOOST_REQUIRE(fs::exists(serial / "curves.csv"));  // from the first test case
+  BOOST_REQUIRE_EQUAL(run(jobs, "--jobs 2", "--threads 2"), 0);
+  for (const auto& m : same_files_and_shared(jobs, serial))
+    BOOST_CHECK(slurp(m / "log.txt").find(", 1 threads") != std::string::npos);  // each worker's share: 2 / 2
 }

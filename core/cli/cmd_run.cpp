@@ -1,4 +1,4 @@
-// `creepdem run PIPELINE.yaml [--out DIR] [--set key.path=value ...] [--threads N] [--seed N] [--fidelity F]`
+// `creepdem run PIPELINE.yaml [--out DIR] [--set key.path=value ...] [--threads N] [--jobs N] [--seed N] [--fidelity F]`
 // and `creepdem validate PIPELINE.yaml [--set ...]`.
 #include <creepdem/errors.hpp>
 #include <creepdem/pipeline.hpp>
@@ -7,6 +7,7 @@
 #include <creepdem/runner.hpp>
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <functional>
 
 #include "commands.hpp"
@@ -17,7 +18,7 @@ namespace {
 struct RunArgs {
   std::string pipeline, out, fidelity, specimen_cache;
   std::vector<std::string> sets;
-  int threads = 0;
+  int threads = 0, jobs = 1, sweep_member = -1;
   int64_t seed = -1;
   bool quiet = false, no_snapshots = false, no_report = false, resume = false, no_specimen_cache = false;
   double checkpoint_interval = 60;
@@ -66,6 +67,13 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
                   "studies shares its own, OUT/specimen_cache, removed when it finishes)");
   sub->add_flag("--no-specimen-cache", a->no_specimen_cache,
                 "build every run's specimen afresh, even where a sweep's members share their preparation");
+  sub->add_option("--jobs", a->jobs,
+                  "sweep members run this many at a time, each in a process of its own with --threads / jobs "
+                  "threads (default 1: one after the other with all threads); a member's results are those of a "
+                  "run with its thread count")
+      ->check(CLI::PositiveNumber);
+  // A worker of a --jobs sweep (started by the runner, not by hand): runs member K of the sweep into --out.
+  sub->add_option("--sweep-member", a->sweep_member)->group("")->check(CLI::NonNegativeNumber);
   return [a, &common]() { return naming_file(a->pipeline, [&] {
     if (!a->no_report) check_report_sections(a->pipeline);  // a typo in report: fails now, not after the run
     PluginRegistry reg(common.plugin_dirs());
@@ -78,8 +86,17 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
     opt.checkpoint_interval = a->checkpoint_interval;
     opt.specimen_cache = a->specimen_cache;
     opt.share_specimens = !a->no_specimen_cache;
+    opt.jobs = a->jobs;
+    opt.sweep_member = a->sweep_member;
+    if (a->jobs > 1) {  // the workers: this executable, finding the same plugins
+      std::error_code ec;
+      const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+      if (ec) throw Error(fmt::format("--jobs: cannot find this program's own path (/proc/self/exe): {}", ec.message()));
+      opt.worker_command = {self.string()};
+      for (const auto& dir : common.plugin_path) opt.worker_command.insert(opt.worker_command.end(), {"--plugin-path", dir});
+    }
     const RunSummary r = run_pipeline_file(a->pipeline, reg, a->overrides(), opt);
-    if (ranks::rank() != 0) return 0;
+    if (ranks::rank() != 0 || a->sweep_member >= 0) return 0;
     fmt::print("run finished in {:.1f} s: {}\n", r.wall_s, r.out_dir.string());
     if (!a->no_report) {
       try {

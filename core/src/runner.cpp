@@ -20,6 +20,7 @@
 #include <sys/utsname.h>
 
 #include "creepdem_git_commit.hpp"  // CREEPDEM_GIT_COMMIT, written at build time (cmake/git_commit.cmake)
+#include "member_processes.hpp"
 
 namespace creepdem {
 namespace fs = std::filesystem;
@@ -279,6 +280,32 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
   return result;
 }
 
+// The command line of a worker process that runs sweep member k (index k of the sweep) into `dir`, with the
+// job's overrides and options and its share of the threads; the specimen-cache entries it may share.
+MemberProcess member_process(const fs::path& file, const Overrides& overrides, const RunOptions& opt,
+                             const Pipeline& member, size_t k, const fs::path& dir) {
+  MemberProcess m;
+  m.label = dir.filename().string();
+  const int threads = opt.threads > 0 ? opt.threads : omp_get_num_procs();
+  m.argv = opt.worker_command;
+  for (const std::string& a : {std::string("run"), file.string(), std::string("--sweep-member"), std::to_string(k),
+                               std::string("--out"), dir.string(), std::string("--threads"),
+                               std::to_string(std::max(1, threads / opt.jobs)), std::string("--quiet"),
+                               std::string("--no-report"), std::string("--checkpoint-interval"),
+                               fmt::format("{}", opt.checkpoint_interval)})
+    m.argv.push_back(a);
+  if (!opt.snapshots) m.argv.push_back("--no-snapshots");
+  if (opt.resume) m.argv.push_back("--resume");
+  const bool sharing = opt.share_specimens && !opt.specimen_cache.empty();
+  if (sharing) m.argv.push_back("--specimen-cache"), m.argv.push_back(opt.specimen_cache.string());
+  else m.argv.push_back("--no-specimen-cache");
+  for (const auto& [key, value] : overrides) m.argv.push_back("--set"), m.argv.push_back(key + "=" + value);
+  if (sharing)
+    for (size_t s = 0; s < shareable_stages(member); ++s)
+      m.shared_specimens.push_back(specimen_file(opt.specimen_cache, specimen_key(member, s)));
+  return m;
+}
+
 // The sweep's combined files, assembled from the member folders on disk: the same whether the members ran
 // here, on other MPI ranks, or in an earlier interrupted run. Timing and machine details stay in the members'
 // own summaries so the sweep summary is identical between a serial and a parallel run.
@@ -414,17 +441,34 @@ RunSummary run_pipeline_file(const fs::path& file, const PluginRegistry& registr
   ensure_writable_dir(rs.out_dir);
   std::vector<std::string> labels;
   for (size_t k = 0; k < members.size(); ++k) labels.push_back(fmt::format("{:03d}_{}", k + 1, member_label(members[k])));
-  // Members are spread over MPI ranks round-robin; a member whose folder already holds its results (an
-  // earlier, interrupted sweep) is not run again.
+  if (options.sweep_member >= 0) {  // a worker of a parallel sweep (--jobs): its one member, into out_dir
+    if (size_t(options.sweep_member) >= members.size())
+      throw Error(fmt::format("--sweep-member {}: the sweep has {} members", options.sweep_member, members.size()));
+    run_single(loaded[size_t(options.sweep_member)], registry, rs.out_dir, options);
+    rs.wall_s = seconds_since(t0);
+    return rs;
+  }
+  // Members are spread over MPI ranks round-robin, or run `jobs` at a time in worker processes; a member
+  // whose folder already holds its results (an earlier, interrupted sweep) is not run again.
   const int rank = ranks::rank(), nranks = ranks::size();
+  const auto finished_earlier = [&](size_t k) {
+    const fs::path dir = rs.out_dir / labels[k];
+    if (!(fs::exists(dir / "summary.json") && fs::exists(dir / "curves.csv"))) return false;
+    if (!options.quiet) fmt::print(stderr, "== sweep member {}/{}: {} (finished earlier, kept)\n", k + 1, members.size(), labels[k]);
+    return true;
+  };
   std::string failure;
-  for (size_t k = 0; k < members.size(); ++k) {
+  const bool in_processes = options.jobs > 1 && nranks == 1 && !options.worker_command.empty();
+  if (in_processes) {
+    std::vector<MemberProcess> workers;
+    for (size_t k = 0; k < members.size(); ++k)
+      if (!finished_earlier(k)) workers.push_back(member_process(file, overrides, options, loaded[k], k, rs.out_dir / labels[k]));
+    failure = run_member_processes(workers, options.jobs, options.quiet, &g_interrupt);
+  }
+  for (size_t k = 0; !in_processes && k < members.size(); ++k) {
     if (int(k % size_t(nranks)) != rank) continue;
     const fs::path dir = rs.out_dir / labels[k];
-    if (fs::exists(dir / "summary.json") && fs::exists(dir / "curves.csv")) {
-      if (!options.quiet) fmt::print(stderr, "== sweep member {}/{}: {} (finished earlier, kept)\n", k + 1, members.size(), labels[k]);
-      continue;
-    }
+    if (finished_earlier(k)) continue;
     if (!options.quiet)
       fmt::print(stderr, "== sweep member {}/{}: {}{}\n", k + 1, members.size(), labels[k],
                  nranks > 1 ? fmt::format(" (rank {})", rank) : "");

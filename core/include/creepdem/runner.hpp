@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace creepdem {
 
@@ -23,6 +24,13 @@ struct RunOptions {
   // <out>/specimen_cache and removes it when it finishes; a single run shares nothing.
   std::filesystem::path specimen_cache;
   bool share_specimens = true;  // false: no specimen cache at all (--no-specimen-cache)
+  // Sweep members run `jobs` at a time, each in a worker process of its own with threads / jobs threads (at
+  // least one); single runs and the rest of a job keep all threads. The workers are started as
+  // worker_command (the creepdem executable and its global options) + `run FILE --sweep-member K ...`; with
+  // no worker_command (a library caller) members run one after the other here.
+  int jobs = 1;
+  std::vector<std::string> worker_command;
+  int sweep_member = -1;  // >= 0: this process is a worker: only sweep member K, into out_dir
 };
 
 struct RunSummary {
