@@ -175,9 +175,11 @@ void parse_discrepancy(const fs::path& file, const YAML::Node& d, DiscrepancySpe
   out.base_text = text_at(file, d["base"], "discrepancy.base");
   out.measured = file.parent_path() / out.measured_text;
   out.base = file.parent_path() / out.base_text;
-  for (const auto& [key, path] : {std::pair{"measured", out.measured}, std::pair{"base", out.base}})
-    if (!fs::is_regular_file(path))
+  for (const auto& [key, path] : {std::pair{"measured", out.measured}, std::pair{"base", out.base}}) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec))
       throw Error(fmt::format("{}: discrepancy.{}: cannot read {}", at(file, d[key]), key, path.string()));
+  }
   const YAML::Node cal = d["calibrate_on"];
   if (!cal.IsSequence() || cal.size() == 0)
     throw Error(fmt::format("{}: discrepancy.calibrate_on must be a non-empty list of curve names", at(file, cal)));
@@ -291,7 +293,8 @@ Pipeline load_pipeline_checked(const fs::path& file, const PluginRegistry& regis
     for (const auto& st : studies) {
       p.studies.push_back(text_at(file, st, "studies entry"));
       // A missing study file is named where it is listed, not only when the runner gets to it.
-      if (!fs::exists(file.parent_path() / p.studies.back()))
+      std::error_code ec;  // a name the file system refuses (too long, say) is a file that cannot be read too
+      if (!fs::exists(file.parent_path() / p.studies.back(), ec))
         throw Error(fmt::format("{}: study '{}' cannot be read (looked for {})", at(file, st), p.studies.back(),
                                 (file.parent_path() / p.studies.back()).string()));
     }
