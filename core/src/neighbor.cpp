@@ -128,7 +128,10 @@ void World::rebuild_pairs() {
       for (int d = 0; d < 3; ++d) {
         const double x = (P.pos[p][d] - lo[d]) / cw[d], span = reach_p / cw[d];
         first_cell[d] = int(std::floor(x - span - 1e-9)), last_cell[d] = int(std::floor(x + span + 1e-9));
-        if (!box.enabled) first_cell[d] = std::max(first_cell[d], 0), last_cell[d] = std::min(last_cell[d], nc[d] - 1);
+        // An open grid's cells hold, clamped, whatever lies beyond its ends (the grid is at most 1024 cells a
+        // side): so are the ranges.
+        if (!box.enabled)
+          first_cell[d] = std::clamp(first_cell[d], 0, nc[d] - 1), last_cell[d] = std::clamp(last_cell[d], 0, nc[d] - 1);
       }
       // Along x, consecutive cells of one image are consecutive in `sorted`: one run of memory each.
       const auto scan_run = [&](size_t c_first, size_t c_last, const int8_t img[3]) {
