@@ -76,8 +76,7 @@ std::string run_member_processes(const std::vector<MemberProcess>& members, int 
         break;
       }
       running.push_back({k, pid, Clock::now()});
-      if (!quiet) fmt::print(stderr, "== sweep member {}/{}: {} started (process {})\n", k + 1, members.size(),
-                             members[k].label, pid);
+      if (!quiet) fmt::print(stderr, "== sweep member {}: {} started (process {})\n", members[k].number, members[k].label, pid);
     }
     if (running.empty()) break;
     // Reap whoever has finished; otherwise look again shortly (a specimen may have appeared meanwhile).
@@ -97,7 +96,7 @@ std::string run_member_processes(const std::vector<MemberProcess>& members, int 
           failure = fmt::format("sweep member {} failed ({}); its error is above, its log in {}/log.txt",
                                 members[k].label, got < 0 ? std::strerror(errno) : exit_text(status), members[k].label);
       } else if (!quiet) {
-        fmt::print(stderr, "== sweep member {}/{}: {} done in {:.1f} s ({} of {} finished)\n", k + 1, members.size(),
+        fmt::print(stderr, "== sweep member {}: {} done in {:.1f} s ({} of the {} to run finished)\n", members[k].number,
                    members[k].label, seconds, done, members.size());
       }
       running.erase(running.begin() + long(r));

@@ -280,12 +280,13 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
   return result;
 }
 
-// The command line of a worker process that runs sweep member k (index k of the sweep) into `dir`, with the
+// The command line of a worker process that runs sweep member k (index k of `members`) into `dir`, with the
 // job's overrides and options and its share of the threads; the specimen-cache entries it may share.
 MemberProcess member_process(const fs::path& file, const Overrides& overrides, const RunOptions& opt,
-                             const Pipeline& member, size_t k, const fs::path& dir) {
+                             const Pipeline& member, size_t k, size_t members, const fs::path& dir) {
   MemberProcess m;
   m.label = dir.filename().string();
+  m.number = fmt::format("{}/{}", k + 1, members);
   const int threads = opt.threads > 0 ? opt.threads : omp_get_num_procs();
   m.argv = opt.worker_command;
   for (const std::string& a : {std::string("run"), file.string(), std::string("--sweep-member"), std::to_string(k),
@@ -462,7 +463,7 @@ RunSummary run_pipeline_file(const fs::path& file, const PluginRegistry& registr
   if (in_processes) {
     std::vector<MemberProcess> workers;
     for (size_t k = 0; k < members.size(); ++k)
-      if (!finished_earlier(k)) workers.push_back(member_process(file, overrides, options, loaded[k], k, rs.out_dir / labels[k]));
+      if (!finished_earlier(k)) workers.push_back(member_process(file, overrides, options, loaded[k], k, members.size(), rs.out_dir / labels[k]));
     failure = run_member_processes(workers, options.jobs, options.quiet, &g_interrupt);
   }
   for (size_t k = 0; !in_processes && k < members.size(); ++k) {
