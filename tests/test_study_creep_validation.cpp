@@ -47,3 +47,25 @@ BOOST_AUTO_TEST_CASE(quick_fidelity_runs_end_to_end) {
   const std::string report = slurp(out / "report" / "index.html");
   BOOST_TEST(report.find("creep rate") != std::string::npos);
 }
+
+BOOST_AUTO_TEST_CASE(dynamic_integrator_starts_on_the_clumped_specimen) {
+  // The explicit (mass-scaled) integrator on the same specimen, 10 min of hold: the preparation leaves clumps
+  // moving (tens of m/s at quick fidelity), which the host's stop_clumps (ABI 1.1) now stops, so the stage
+  // starts instead of refusing; its inertia guard reports the kinetic-to-stored energy ratio of the hold.
+  const fs::path out = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / "creep_validation_quick_dynamic";
+  fs::remove_all(out);
+  const std::string cmd = "cd " CREEPDEM_SOURCE_DIR " && " CREEPDEM_BINARY_DIR
+                          "/bin/creepdem run pipelines/creep_validation.yaml --fidelity quick --quiet --no-snapshots "
+                          "--no-report --set stages.loading.integrator=dynamic --set stages.loading.duration=600s "
+                          "--out " + out.string() + " > " + (out.string() + ".log") + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  BOOST_REQUIRE_MESSAGE(rc == 0, "dynamic creep_validation failed; see " << out.string() << ".log:\n"
+                                     << slurp(out.string() + ".log"));
+  const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  const auto& r = summary.contains("results") ? summary["results"] : summary;
+  BOOST_TEST(double(r.at("kinetic_energy_at_start_j")) > 0);  // the preparation did leave motion
+  BOOST_TEST(double(r.at("kinetic_energy_left_in_clumps_j")) == 0.0);
+  BOOST_TEST(double(r.at("kinetic_to_stored_energy_max")) > 0);
+  BOOST_TEST(double(r.at("creep_strain_end_of_hold")) > 1e-5);
+  BOOST_TEST(double(r.at("creep_strain_end_of_hold")) < 0.05);
+}

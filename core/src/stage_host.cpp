@@ -408,6 +408,17 @@ int c_quasi_static_step(void* h, double dt, int wall, double stress, double area
   });
 }
 
+int c_stop_clumps(void* h) {
+  return guarded(h, 1, [&] {
+    World& w = W(h);
+    for (auto& c : w.clumps) {
+      c.vel.setZero(), c.omega.setZero();
+      for (const int32_t m : c.members) w.particles.vel[m].setZero(), w.particles.omega[m].setZero();
+    }
+    return 0;
+  });
+}
+
 int c_checkpoint(void* h) {
   return guarded(h, 1, [&] {
     StageHost& host = H(h);
@@ -448,6 +459,7 @@ const creepdem_host_api kApi = [] {
   a.record = c_record, a.snapshot = c_snapshot;
   a.quasi_static_step = c_quasi_static_step;
   a.checkpoint = c_checkpoint;
+  a.stop_clumps = c_stop_clumps;
   return a;
 }();
 

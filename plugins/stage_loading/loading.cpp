@@ -4,9 +4,10 @@
 // top platen carries the target compressive stress over the nominal area A = lx ly (blackboard "box"; else the
 // particles' x-y extent). Gravity is switched off (the specimen's weight is 0.1% of the load, and a mass-scaled
 // weight would be absurd).
-// The test starts at rest: free spheres' velocities are zeroed (the preparation may leave them moving); clumps
-// cannot be stopped through the host API, so the dynamic integrator refuses to start while they move by more
-// than 1e-3 diameters per step (result kinetic_energy_left_in_clumps_j).
+// The test starts at rest: free spheres' and clumps' velocities are zeroed (the preparation may leave them
+// moving; clumps through the host's stop_clumps, ABI 1.1). On an older host, which cannot stop clumps, the dynamic
+// integrator refuses to start while they move by more than 1e-3 diameters per step (result
+// kinetic_energy_left_in_clumps_j).
 // Schedule (time from the start of loading): a linear ramp 0 -> stress over ramp_time, the hold at stress for
 // `duration`; with recovery > 0, an unloading ramp (ramp_time) down to a seating stress (seating_fraction x
 // stress, so the platen stays on the specimen) held for `recovery`.
@@ -96,6 +97,10 @@ bool host_has_quasi_static(const creepdem_host_api* api) {
 bool host_has_checkpoint(const creepdem_host_api* api) {
   return api->struct_size >= offsetof(creepdem_host_api, checkpoint) + sizeof(api->checkpoint) &&
          api->checkpoint != nullptr;
+}
+bool host_can_stop_clumps(const creepdem_host_api* api) {
+  return api->struct_size >= offsetof(creepdem_host_api, stop_clumps) + sizeof(api->stop_clumps) &&
+         api->stop_clumps != nullptr;
 }
 
 // Where a checkpointed loading stage was (blackboard array "loading_resume"): the phase of the schedule and its
@@ -211,14 +216,16 @@ struct Loading {
     Resume resume;
     const bool resuming = resume.load(ctx);
     // The test starts at rest: motion left over from the preparation would be multiplied by the mass scaling
-    // (1e10 and more) into a blow-up. Free spheres are stopped here; clump velocities are out of the host API's
-    // reach, so what they carry is reported.
+    // (1e10 and more) into a blow-up. Free spheres and clumps are stopped here; what is left moving (clumps on
+    // a host without stop_clumps) is reported.
     const double ke_before = api->kinetic_energy(h);
     double clump_speed = 0;  // fastest clump member left moving
     if (!resuming) {
       const size_t n = api->particle_count(h);
       double* v = api->velocities(h);
       const int32_t* clump = api->clump_ids(h);
+      // A host of ABI 1.1 stops the clumps too; an older one leaves them moving, which is measured.
+      if (host_can_stop_clumps(api)) ctx.check(api->stop_clumps(h), "stop_clumps");
       for (size_t p = 0; p < n; ++p) {
         if (clump[p] < 0)
           v[3 * p] = v[3 * p + 1] = v[3 * p + 2] = 0.0;
@@ -282,7 +289,7 @@ struct Loading {
         char msg[400];
         std::snprintf(msg, sizeof msg,
                       "loading: clumps still move at up to %.3g m/s from the preparation, %.3g diameters per "
-                      "mass-scaled step; the host API cannot stop clumps (it needs a zero_velocities call), so the "
+                      "mass-scaled step; this host cannot stop clumps (no stop_clumps: ABI before 1.1), so the "
                       "dynamic integrator would tear the specimen apart: end the preparation at rest or use "
                       "integrator: quasi_static",
                       clump_speed, clump_speed * ramp_time / double(ramp_steps) / mean_diameter(ctx));

@@ -131,6 +131,11 @@ typedef struct creepdem_host_api {
    * its solver caches at every safe point, written or not, so results never depend on when checkpoints were
    * written. Newer than the rest of the table: check struct_size before calling. */
   int (*checkpoint)(void* h);
+
+  /* --- ABI 1.1 (check struct_size before calling) --------------------------------------------------- */
+  /* Stops every clump: its velocity and spin, and its members', to zero (free spheres are stopped through
+   * `velocities`; a clump's motion lives on the body, out of a stage's reach otherwise). */
+  int (*stop_clumps)(void* h);
 } creepdem_host_api;
 
 #ifdef __cplusplus
