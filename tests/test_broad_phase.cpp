@@ -2,6 +2,7 @@
 // closer than r_i + r_j + skin, with the periodic image that brings them closest, and nothing else.
 //  - open box: spheres of radii 0.05-1 mm (a 20:1 spread, as clump members beside mortar spheres), plus one sphere
 //    far away, so that the grid (at most 1024 cells a side) clamps what lies beyond it;
+//  - open box with spheres flung metres away along all three axes (the grid must not grow to 1024^3 cells);
 //  - periodic box: the same spread, the pairs across every face, edge and corner;
 //  - two threads and one give the same list.
 #define BOOST_TEST_MODULE broad_phase
@@ -71,6 +72,18 @@ BOOST_AUTO_TEST_CASE(open_box_with_a_far_sphere_matches_brute_force) {
   BOOST_TEST(expected.size() > 1500u);
   BOOST_TEST(expected.count(Pair(1500, 1501, 0, 0, 0)) == 1u);
   BOOST_TEST(found.size() == expected.size());
+  BOOST_TEST((found == expected));
+}
+
+BOOST_AUTO_TEST_CASE(spheres_far_on_every_axis_keep_the_grid_small) {
+  World w = random_spheres(false, 1500, 4);
+  for (const Vec3& far : {Vec3(3, 0, 0), Vec3(0, -3, 0), Vec3(0, 0, 3), Vec3(3, 3, 3)}) {
+    w.particles.add_sphere(far, 0.3e-3, 2500, 0);
+    w.particles.add_sphere(far + Vec3(0, 0, 0.5e-3), 0.3e-3, 2500, 0);  // a touching pair out there
+  }
+  w.rebuild_pairs();
+  const auto expected = brute_force(w), found = listed(w);
+  BOOST_TEST(expected.count(Pair(1506, 1507, 0, 0, 0)) == 1u);
   BOOST_TEST((found == expected));
 }
 

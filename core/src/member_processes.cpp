@@ -93,8 +93,8 @@ std::string run_member_processes(const std::vector<MemberProcess>& members, int 
       ++done;
       if (got < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         if (failure.empty())
-          failure = fmt::format("sweep member {} failed ({}); its error is above, its log in {}/log.txt",
-                                members[k].label, got < 0 ? std::strerror(errno) : exit_text(status), members[k].label);
+          failure = fmt::format("sweep member {} failed ({}); its error is above, its log is {}", members[k].label,
+                                got < 0 ? std::strerror(errno) : exit_text(status), (members[k].folder / "log.txt").string());
       } else if (!quiet) {
         fmt::print(stderr, "== sweep member {}: {} done in {:.1f} s ({} of the {} to run finished)\n", members[k].number,
                    members[k].label, seconds, done, members.size());

@@ -60,7 +60,7 @@ void World::rebuild_pairs() {
   // (r + rmax + skin) overlaps: in a specimen most particles are small clump members beside large mortar
   // spheres, and a grid sized by the largest pair made each of them test ~240 others for ~4 neighbours
   // (mortar_fill's 470 rebuilds were a fifth of its time).
-  const double cell = std::max(0.5 * (2 * rmax + skin_), 1e-12);
+  double cell = std::max(0.5 * (2 * rmax + skin_), 1e-12);
 
   Vec3 lo, hi;
   if (box.enabled) {
@@ -71,11 +71,18 @@ void World::rebuild_pairs() {
     if (n == 0) lo = hi = Vec3::Zero();
   }
   int nc[3];
-  for (int d = 0; d < 3; ++d) {
-    nc[d] = std::max(1, int(std::floor((hi[d] - lo[d]) / cell)));
-    if (!box.enabled) nc[d] = std::max(1, int(std::floor((hi[d] - lo[d]) / cell)) + 1);
-    nc[d] = std::min(nc[d], 1 << 10);
-  }
+  const auto size_grid = [&] {
+    for (int d = 0; d < 3; ++d) {
+      nc[d] = std::max(1, int(std::floor((hi[d] - lo[d]) / cell)));
+      if (!box.enabled) nc[d] = std::max(1, int(std::floor((hi[d] - lo[d]) / cell)) + 1);
+      nc[d] = std::min(nc[d], 1 << 10);
+    }
+    return double(nc[0]) * nc[1] * nc[2];
+  };
+  // At most ~8 cells a particle (and a million in any case): a few spheres flung far from an open specimen would
+  // otherwise ask for up to 1024^3 cells (4 GB of cell starts). Wider cells only mean more distance tests.
+  const double max_cells = std::max(1e6, 8.0 * double(n));
+  for (double cells = size_grid(); cells > max_cells; cells = size_grid()) cell *= 1.01 * std::cbrt(cells / max_cells);
   const double cw[3] = {box.enabled ? (hi[0] - lo[0]) / nc[0] : cell, box.enabled ? (hi[1] - lo[1]) / nc[1] : cell,
                         box.enabled ? (hi[2] - lo[2]) / nc[2] : cell};
   auto cell_of = [&](const Vec3& x, int d) {

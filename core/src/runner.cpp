@@ -287,6 +287,7 @@ MemberProcess member_process(const fs::path& file, const Overrides& overrides, c
   MemberProcess m;
   m.label = dir.filename().string();
   m.number = fmt::format("{}/{}", k + 1, members);
+  m.folder = dir;
   const int threads = opt.threads > 0 ? opt.threads : omp_get_num_procs();
   m.argv = opt.worker_command;
   for (const std::string& a : {std::string("run"), file.string(), std::string("--sweep-member"), std::to_string(k),
