@@ -1,10 +1,12 @@
-// A guard against gross slowdowns, never a timing assertion: the Hooke-box benchmark's contact updates per
+// Guards against gross regressions, never timing assertions. Speed: the Hooke-box benchmark's contact updates per
 // second on one thread, in units of this machine's memory triad rate measured in the same run (so a slower or
 // busier machine moves both), must stay within 3x of the ratio recorded here. Set up by hand so that a
 // regression of the force loop (an accidental O(N^2) search, a debug build, a lost vectorisation, a lock in
-// the hot loop) fails CI while noise does not. Throughput itself is reported by bench/, not tested.
+// the hot loop) fails CI while noise does not. Throughput itself is reported by bench/, not tested. Memory: a
+// 1,000,000-particle bonded specimen must build and step in under 4 GiB (the peak resident memory).
 #define BOOST_TEST_MODULE perf_guard
 #include <boost/test/unit_test.hpp>
+#include <creepdem/bench_bonded_block.hpp>
 #include <creepdem/bench_hooke_box.hpp>
 
 #include <algorithm>
@@ -51,4 +53,21 @@ BOOST_AUTO_TEST_CASE(hooke_box_throughput_has_not_collapsed_against_the_memory_t
                               << kRecordedTriadBytesPerUpdate << ", limit " << 3 * kRecordedTriadBytesPerUpdate << ")");
   BOOST_TEST(r.contact_updates_per_s > 0);
   BOOST_TEST(bytes_per_update < 3 * kRecordedTriadBytesPerUpdate);
+}
+
+BOOST_AUTO_TEST_CASE(a_million_particle_bonded_block_builds_and_steps_in_4_gib) {
+  // The performance issue's memory limit, checked where it is cheap: 1,000,188 spheres in an FCC block, every
+  // neighbour contact bonded with the Burger's law, two explicit steps (the pair list's build is the peak:
+  // the new list is merged from the old). Measured 1,594 MiB here in this test, 2,000 MiB from the CLI on two
+  // threads (bench/README.md).
+  creepdem::BondedBlockOptions o;
+  o.plugin_dirs = {CREEPDEM_PLUGIN_DIR};
+  o.steps = 2;
+  const creepdem::BondedBlockResult r = creepdem::run_bonded_block(o);
+  BOOST_TEST_MESSAGE("peak resident memory " << r.peak_rss_bytes / 1048576.0 << " MiB for " << r.particles
+                                             << " particles, " << r.bonded_contacts << " bonded contacts");
+  BOOST_TEST(r.particles >= 1000000u);
+  BOOST_TEST(r.bonded_contacts > 5 * r.particles);  // FCC: 12 neighbours a sphere, fewer at the faces
+  BOOST_TEST(r.peak_rss_bytes < 4.0 * 1024 * 1024 * 1024);
+  BOOST_TEST(r.max_speed < 1.0);  // it stepped without blowing up
 }

@@ -1,6 +1,9 @@
 // `creepdem bench hooke-box --packing FILE --steps N [--threads T] [--json]`: the DEM anchors' Hooke-box
 // benchmark on the real engine (see bench/README.md and creepdem/bench_hooke_box.hpp). JSON prints pressures
 // and energies in shortest round-trip form, so two runs can be compared bit for bit.
+// `creepdem bench bonded-block [--particles N] [--steps S] [--threads T]`: memory and speed of a large bonded
+// specimen (creepdem/bench_bonded_block.hpp).
+#include <creepdem/bench_bonded_block.hpp>
 #include <creepdem/bench_hooke_box.hpp>
 #include <fmt/format.h>
 
@@ -49,9 +52,38 @@ void print_json(const HookeBoxResult& r) {
 }
 }  // namespace
 
+namespace {
+// `bench bonded-block`: registers the subcommand; returns it and its action.
+std::pair<CLI::App*, std::function<int()>> add_bonded_block(CLI::App& bench, const Common& common) {
+  auto* bb = bench.add_subcommand("bonded-block", "memory and speed of a large bonded specimen (FCC, Burger's contacts)");
+  auto o = std::make_shared<BondedBlockOptions>();
+  bb->add_option("--particles", o->particles, "spheres (at least; an FCC block of 4 m^3)")->capture_default_str()
+      ->check(CLI::Range(size_t(4), size_t(200000000)));
+  bb->add_option("--steps", o->steps, "explicit time steps to run")->capture_default_str();
+  bb->add_option("--threads", o->threads, "OpenMP threads (0: the runtime's default)")->capture_default_str();
+  return {bb, [o, &common] {
+    o->plugin_dirs = common.plugin_dirs();
+    const BondedBlockResult r = run_bonded_block(*o);
+    fmt::print("particles              {}\n", r.particles);
+    fmt::print("bonded contacts        {}  ({} pairs in the list)\n", r.bonded_contacts, r.pairs);
+    fmt::print("threads                {}\n", r.threads);
+    fmt::print("build                  {:.2f} s  (lattice, pair list, bonds)\n", r.build_s);
+    fmt::print("steps                  {} in {:.2f} s  ({:.4g} particle-steps/s, {:.4g} contact updates/s)\n",
+               r.steps, r.step_s, r.particle_steps_per_s, r.contact_updates_per_s);
+    fmt::print("peak memory            {:.0f} MiB  ({:.0f} B per particle, all in)\n", r.peak_rss_bytes / 1048576.0,
+               r.peak_rss_bytes / double(r.particles));
+    fmt::print("engine arrays          {:.0f} B per particle, {:.0f} B per pair\n", r.bytes_per_particle,
+               r.bytes_per_pair);
+    fmt::print("largest speed (end)    {:.3g} m/s\n", r.max_speed);
+    return 0;
+  }};
+}
+}  // namespace
+
 std::function<int()> add_bench_command(CLI::App& app, const Common& common) {
   auto* sub = app.add_subcommand("bench", "performance benchmarks");
   sub->require_subcommand(1);
+  const auto [bonded_block, run_bonded] = add_bonded_block(*sub, common);
   auto* hb = sub->add_subcommand("hooke-box", "the Hooke-box benchmark of the DEM anchors (periodic, affine compression)");
   auto args = std::make_shared<BenchArgs>();
   hb->add_option("--packing", args->packing, "packing file: 'N L' then 'id x y z r' lines (SI)")
@@ -65,7 +97,8 @@ std::function<int()> add_bench_command(CLI::App& app, const Common& common) {
   hb->add_flag("--per-contact-law", args->per_contact_law,
                "call the contact law once per contact (as for a plugin of ABI 1.0), not once per block: what the "
                "batched call gains");
-  return [args, &common]() -> int {
+  return [args, &common, bonded_block = bonded_block, run_bonded = run_bonded]() -> int {
+    if (bonded_block->parsed()) return run_bonded();
     HookeBoxOptions o;
     o.packing = args->packing;
     o.plugin_dirs = common.plugin_dirs();

@@ -12,6 +12,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "bench_storage.hpp"
+
 namespace creepdem {
 
 Packing read_packing(const std::filesystem::path& file) {
@@ -82,23 +84,6 @@ double translational_energy(const World& w) {
   double e = 0;
   for (size_t p = 0; p < P.size(); ++p) e += 0.5 * P.mass[p] * P.vel[p].squaredNorm();
   return e;
-}
-
-template <class V> double element_bytes(const V&) { return double(sizeof(typename V::value_type)); }
-
-double bytes_per_particle(const World& w) {
-  const auto& P = w.particles;
-  return element_bytes(P.pos) + element_bytes(P.vel) + element_bytes(P.force) + element_bytes(P.omega) +
-         element_bytes(P.torque) + element_bytes(P.radius) + element_bytes(P.mass) + element_bytes(P.inertia) +
-         element_bytes(P.phase) + element_bytes(P.group) + element_bytes(P.clump) + element_bytes(P.fixed) +
-         sizeof(Vec3);  // the engine's private copy of positions at the last rebuild (skin check)
-}
-
-double bytes_per_pair(const World& w) {
-  const auto& pl = w.pairs;
-  return element_bytes(pl.i) + element_bytes(pl.j) + 3 * element_bytes(pl.image[0]) + element_bytes(pl.flags) +
-         element_bytes(pl.model) + element_bytes(pl.param_set) + pl.history_stride * element_bytes(pl.history) +
-         element_bytes(pl.fn) + element_bytes(pl.fs) + element_bytes(pl.normal) + element_bytes(pl.overlap);
 }
 
 }  // namespace
@@ -186,8 +171,8 @@ HookeBoxResult run_hooke_box(const HookeBoxOptions& o, const std::function<void(
     r.particle_steps_per_s = double(r.particles) * double(r.steps) / r.wall_s;
     r.contact_updates_per_s = r.contacts_mean * double(r.steps) / r.wall_s;
   }
-  r.bytes_per_particle = bytes_per_particle(w);
-  r.bytes_per_pair = bytes_per_pair(w);
+  r.bytes_per_particle = bench::bytes_per_particle(w);
+  r.bytes_per_pair = bench::bytes_per_pair(w);
   r.bytes_per_contact = r.contacts_mean > 0 ? r.bytes_per_pair * double(r.pairs) / r.contacts_mean : 0;
   return r;
 }
