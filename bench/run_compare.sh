@@ -4,13 +4,15 @@
 # results section of bench/README.md) with medians, ranges, the ratio of particle-steps per second, the
 # 1 -> 2 scaling, the check values, and this machine's memory bandwidth (membw.c of the anchors).
 #
-# Usage: bench/run_compare.sh [--build DIR] [--native-build DIR] [--steps N] [--reps R] [--anchors DIR]
+# Usage: bench/run_compare.sh [--build DIR] [--native-build DIR] [--steps N] [--reps R] [--anchors DIR] [--studies]
 #   --build DIR         creepdem build tree with bin/creepdem and plugins/ (default: build-bench, else build)
 #   --native-build DIR  a second tree configured with -DCREEPDEM_NATIVE=ON, reported as its own rows
 #   --steps N           time steps per run (default 5000, the anchors' benchmark)
 #   --reps R            repetitions of every configuration (default 3)
 #   --anchors DIR       the anchors' perf folder (default /work/shared/anchors/perf; read-only is fine:
 #                       LAMMPS runs on a copy)
+#   --studies           then the studies' wall times too (bench/run_studies.sh, about 10 more minutes): the
+#                       whole results section of bench/README.md from one command
 # Needs: lmp and mpirun (Debian's lammps package), gcc (for membw), python3.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -20,6 +22,7 @@ native=""
 steps=5000
 reps=3
 anchors=/work/shared/anchors/perf
+studies=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$2; shift 2 ;;
@@ -27,7 +30,8 @@ while [ $# -gt 0 ]; do
     --steps) steps=$2; shift 2 ;;
     --reps) reps=$2; shift 2 ;;
     --anchors) anchors=$2; shift 2 ;;
-    -h|--help) sed -n 2,15p "$0"; exit 0 ;;
+    --studies) studies=1; shift ;;
+    -h|--help) sed -n 2,17p "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -160,3 +164,7 @@ print(f"* memory bandwidth here (anchors' membw.c, one core, best of 10): DRAM (
 fma = re.search(r"([0-9.]+) GFLOP/s", open(dram).read())
 if fma: print(f"* FMA peak-ish, one core: {float(fma.group(1)):.1f} GFLOP/s")
 EOF
+if [ "$studies" = 1 ]; then
+  echo
+  bash "$here/run_studies.sh" --build "$build" --reps "$reps"
+fi

@@ -1,0 +1,84 @@
+#!/bin/bash
+# Wall times of the studies on this machine, as a Markdown section for bench/README.md: creep_validation
+# quasi-static at quick and default fidelity on 1 and 2 threads, explicit (mass-scaled) at quick on 1 thread with
+# its strain against the quasi-static curve, and pipelines/paper.yaml at default with and without --jobs.
+# (creep_validation at full fidelity takes over an hour and is measured by hand: bench/README.md.)
+#
+# Usage: bench/run_studies.sh [--build DIR] [--reps R] [--no-paper]
+#   --build DIR   creepdem build tree (default: build)
+#   --reps R      runs of each creep_validation configuration, median reported (default 3)
+#   --no-paper    skip paper.yaml (about 7 minutes on 2 cores)
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(dirname "$here")
+build="$root/build"
+reps=3
+paper=1
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --build) build=$(cd "$2" && pwd); shift 2 ;;
+    --reps) reps=$2; shift 2 ;;
+    --no-paper) paper=0; shift ;;
+    -h|--help) sed -n 2,10p "$0"; exit 0 ;;
+    *) echo "unknown option $1" >&2; exit 2 ;;
+  esac
+done
+cli="$build/bin/creepdem"
+[ -x "$cli" ] || { echo "no creepdem in '$build'; pass --build DIR" >&2; exit 2; }
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$root"  # the pipelines name their datasets relative to the project
+
+stage_s() { sed -n "s/.*stage $2 done in \([0-9.]*\) s.*/\1/p" "$1/log.txt"; }
+total_s() { sed -n 's/.*\] done in \([0-9.]*\) s$/\1/p' "$1/log.txt"; }
+
+# One configuration, `reps` times: a table row with the medians (whole run, mortar_fill, loading).
+row() {  # label threads extra-args...
+  local label=$1 threads=$2; shift 2
+  local runs="$work/runs.txt"
+  : > "$runs"
+  for r in $(seq 1 "$reps"); do
+    "$cli" run pipelines/creep_validation.yaml --out "$work/cv" --threads "$threads" --quiet --no-report \
+      --no-snapshots "$@" > /dev/null
+    echo "$(total_s "$work/cv") $(stage_s "$work/cv" mortar_fill) $(stage_s "$work/cv" loading)" >> "$runs"
+  done
+  cp "$work/cv/curves.csv" "$work/${label}_$threads.csv"
+  python3 - "$label" "$threads" "$runs" <<'EOF'
+import statistics, sys
+label, threads, path = sys.argv[1:4]
+rows = [list(map(float, l.split())) for l in open(path) if l.strip()]
+med = [statistics.median(c) for c in zip(*rows)]
+print(f"| {label} | {threads} | {med[0]:.1f} [{min(r[0] for r in rows):.1f}-{max(r[0] for r in rows):.1f}] | "
+      f"{med[1]:.1f} | {med[2]:.1f} |")
+EOF
+}
+
+echo "Measured $(date -u '+%Y-%m-%d %H:%M UTC') on $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'),"\
+     "$(nproc) cores; load average $(cut -d' ' -f1-3 /proc/loadavg) before; build $(git -C "$root" rev-parse --short HEAD)."
+echo "creep_validation (3 h of creep at 0.6 MPa, 40 C, seed 1): $reps run(s) of each, medians [min-max] of the whole run;"
+echo "\`bash bench/run_studies.sh\`."
+echo
+echo "| creep_validation | threads | whole run, s | mortar_fill, s | loading, s |"
+echo "|---|---|---|---|---|"
+row "quick, quasi-static" 1 --fidelity quick
+row "quick, quasi-static" 2 --fidelity quick
+row "default, quasi-static" 1
+row "default, quasi-static" 2
+row "quick, explicit dt 0.5 s" 1 --fidelity quick --set stages.loading.integrator=dynamic
+echo
+echo "Explicit against quasi-static at quick fidelity (strain at the quasi-static sample times, \`bench/compare_curves.py\`):"
+echo
+python3 "$here/compare_curves.py" "$work/quick, quasi-static_1.csv" "$work/quick, explicit dt 0.5 s_1.csv" 10 886 1360 |
+  sed 's/^/    /'
+if [ "$paper" = 1 ]; then
+  echo
+  echo "| paper.yaml at default (27 creep tests) | wall |"
+  echo "|---|---|"
+  for jobs in 2 1; do
+    start=$(date +%s.%N)
+    "$cli" run pipelines/paper.yaml --out "$work/paper" --threads 2 --jobs "$jobs" --quiet > /dev/null
+    end=$(date +%s.%N)
+    python3 -c "import sys; s = float(sys.argv[2]) - float(sys.argv[1]); print(f'| --threads 2 --jobs $jobs | {int(s // 60)} min {s % 60:.0f} s |')" "$start" "$end"
+    rm -rf "$work/paper"
+  done
+fi
