@@ -61,6 +61,13 @@ BOOST_AUTO_TEST_CASE(two_ranks_match_serial) {
   BOOST_TEST(fs::exists(dir / "serial" / "006_stress=0.8MPa_seed=2" / "summary.json"));
   BOOST_TEST((fs::last_write_time(kept) == stamp));
   BOOST_TEST(slurp(dir / "serial" / "curves.csv") == serial_curves);
+
+  // The same folder for another configuration (another parameter for the whole job): nothing earlier is kept.
+  BOOST_REQUIRE_EQUAL(sh(kCli + kPlugins + " run " + pipeline + " --quiet --set stages.fixture_source.count=4 --out " +
+                         (dir / "serial").string()),
+                      0);
+  BOOST_TEST((fs::last_write_time(kept) != stamp));
+  BOOST_TEST(slurp(dir / "serial" / "001_stress=0.4MPa_seed=1" / "resolved.yaml").find("count: 4") != std::string::npos);
 }
 
 BOOST_AUTO_TEST_CASE(a_failing_worker_stops_the_job_and_names_itself) {

@@ -451,11 +451,23 @@ RunSummary run_pipeline_file(const fs::path& file, const PluginRegistry& registr
     return rs;
   }
   // Members are spread over MPI ranks round-robin, or run `jobs` at a time in worker processes; a member
-  // whose folder already holds its results (an earlier, interrupted sweep) is not run again.
+  // whose folder already holds its results (an earlier, interrupted sweep of the same configuration) is not run
+  // again.
   const int rank = ranks::rank(), nranks = ranks::size();
   const auto finished_earlier = [&](size_t k) {
     const fs::path dir = rs.out_dir / labels[k];
     if (!(fs::exists(dir / "summary.json") && fs::exists(dir / "curves.csv"))) return false;
+    // Only this very member's results count: a folder of the same label from another configuration (another
+    // fidelity or seed given to the whole job, say) is run again, not mixed into this job's results.
+    std::ifstream in(dir / "resolved.yaml");
+    std::stringstream there;
+    there << in.rdbuf();
+    if (there.str() != resolved_yaml(loaded[k])) {
+      if (!options.quiet)
+        fmt::print(stderr, "== sweep member {}/{}: {} (the results there are of another configuration: run again)\n",
+                   k + 1, members.size(), labels[k]);
+      return false;
+    }
     if (!options.quiet) fmt::print(stderr, "== sweep member {}/{}: {} (finished earlier, kept)\n", k + 1, members.size(), labels[k]);
     return true;
   };
