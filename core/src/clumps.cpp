@@ -115,6 +115,11 @@ void World::integrate_clump_rotations(double h, bool drift) {
   }
 }
 
+void World::stop_clumps() {
+  for (auto& c : clumps) c.vel.setZero(), c.omega.setZero();
+  sync_clump_members();
+}
+
 void World::sync_clump_members() {
   auto& P = particles;
 #pragma omp parallel for schedule(static)

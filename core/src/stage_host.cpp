@@ -410,11 +410,7 @@ int c_quasi_static_step(void* h, double dt, int wall, double stress, double area
 
 int c_stop_clumps(void* h) {
   return guarded(h, 1, [&] {
-    World& w = W(h);
-    for (auto& c : w.clumps) {
-      c.vel.setZero(), c.omega.setZero();
-      for (const int32_t m : c.members) w.particles.vel[m].setZero(), w.particles.omega[m].setZero();
-    }
+    W(h).stop_clumps();
     return 0;
   });
 }

@@ -166,6 +166,8 @@ class World {
 
   // Builds a clump from existing particles (members get clump id; mass properties by voxel integration).
   int add_clump(const std::vector<int32_t>& members, double density, int voxel_cells = 96);
+  // Every clump at rest: its velocity and spin to zero, and so its members' (which follow the body).
+  void stop_clumps();
 
   // One explicit step: kick, drift, rebuild pairs if needed, forces, kick.
   void step();
