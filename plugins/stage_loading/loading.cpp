@@ -48,7 +48,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstddef>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -86,21 +85,6 @@ double mean_diameter(const StageContext& ctx) {
   double sum = 0;
   for (size_t p = 0; p < n; ++p) sum += 2 * r[p];
   return n ? sum / double(n) : 0.0;
-}
-
-// The host table is newer than this function pointer when its struct_size covers it.
-bool host_has_quasi_static(const creepdem_host_api* api) {
-  return api->struct_size >= offsetof(creepdem_host_api, quasi_static_step) + sizeof(api->quasi_static_step) &&
-         api->quasi_static_step != nullptr;
-}
-
-bool host_has_checkpoint(const creepdem_host_api* api) {
-  return api->struct_size >= offsetof(creepdem_host_api, checkpoint) + sizeof(api->checkpoint) &&
-         api->checkpoint != nullptr;
-}
-bool host_can_stop_clumps(const creepdem_host_api* api) {
-  return api->struct_size >= offsetof(creepdem_host_api, stop_clumps) + sizeof(api->stop_clumps) &&
-         api->stop_clumps != nullptr;
 }
 
 // Where a checkpointed loading stage was (blackboard array "loading_resume"): the phase of the schedule and its
@@ -199,7 +183,7 @@ struct Loading {
     const bool quasi_static = integrator == "quasi_static";
     if (!quasi_static && integrator != "dynamic")
       throw StageError("loading: integrator must be 'quasi_static' or 'dynamic', got '" + integrator + "'");
-    if (quasi_static && !host_has_quasi_static(api))
+    if (quasi_static && !CREEPDEM_HOST_HAS(api, quasi_static_step))
       throw StageError("loading: this engine has no quasi-static solver; use integrator: dynamic");
 
     creepdem::loading::Platens pl{api->find_wall(h, "top"), api->find_wall(h, "bottom"), nominal_area(ctx), 0};
@@ -225,7 +209,7 @@ struct Loading {
       double* v = api->velocities(h);
       const int32_t* clump = api->clump_ids(h);
       // A host of ABI 1.1 stops the clumps too; an older one leaves them moving, which is measured.
-      if (host_can_stop_clumps(api)) ctx.check(api->stop_clumps(h), "stop_clumps");
+      if (CREEPDEM_HOST_HAS(api, stop_clumps)) ctx.check(api->stop_clumps(h), "stop_clumps");
       for (size_t p = 0; p < n; ++p) {
         if (clump[p] < 0)
           v[3 * p] = v[3 * p + 1] = v[3 * p + 2] = 0.0;
@@ -318,7 +302,7 @@ struct Loading {
     // A safe point (quasi-static only: the dynamic stepper's platen and servo state is not restorable): the
     // position in the schedule and everything gathered so far go on the blackboard, and the host may write a
     // checkpoint.
-    const bool can_checkpoint = stepper->resumable() && host_has_checkpoint(api);
+    const bool can_checkpoint = stepper->resumable() && CREEPDEM_HOST_HAS(api, checkpoint);
     auto safe_point = [&](int phase_index, uint64_t k, double done, double dt_next, double strain, double rate,
                           double since_sample) {
       // Every safe_point_samples-th sample (ts counts the samples, and a resumed run restores it).

@@ -132,7 +132,7 @@ typedef struct creepdem_host_api {
    * written. Newer than the rest of the table: check struct_size before calling. */
   int (*checkpoint)(void* h);
 
-  /* --- ABI 1.1 (check struct_size before calling) --------------------------------------------------- */
+  /* --- ABI 1.1 (check struct_size before calling: CREEPDEM_HOST_HAS in stage_helper.hpp) ------------ */
   /* Stops every clump: its velocity and spin, and its members', to zero (free spheres are stopped through
    * `velocities`; a clump's motion lives on the body, out of a stage's reach otherwise). */
   int (*stop_clumps)(void* h);

@@ -18,10 +18,17 @@
 #include <creepdem/stage_abi.h>
 
 #include <array>
+#include <cstddef>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+// Whether the host's table has entry `member` (a function pointer) and fills it: a host built before that
+// entry was added ends its table earlier (its struct_size says where). Check before calling any entry newer
+// than ABI 1.0, e.g. `if (CREEPDEM_HOST_HAS(api, stop_clumps)) api->stop_clumps(h);`.
+#define CREEPDEM_HOST_HAS(api, member) \
+  ((api)->struct_size >= offsetof(creepdem_host_api, member) + sizeof((api)->member) && (api)->member != nullptr)
 
 namespace creepdem {
 
