@@ -296,7 +296,7 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
       }
     };
     const auto precondition = [&](const Eigen::VectorXd& r) {
-      const SerialCholmod serial(small_factor(factor_bytes_));
+      const SerialCholmod serial(small_factor(factor_->predicted_bytes()));
       if (changed.empty()) return Eigen::VectorXd(factor_->solve(r));
       Eigen::VectorXd rm = r;
       for (Eigen::Index d : changed) rm.segment(d, group_size(d)).setZero();
@@ -361,12 +361,11 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
         return;
       }
       set_blas_threads_for(bytes);
-      factor_bytes_ = bytes;
       pattern_outer_.assign(K.outerIndexPtr(), K.outerIndexPtr() + K.outerSize() + 1);
       pattern_inner_.assign(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
     }
     {
-      const SerialCholmod serial(small_factor(factor_bytes_));
+      const SerialCholmod serial(small_factor(factor_->predicted_bytes()));
       factor_->factorize(K);
     }
     factor_rows_ = K.rows();

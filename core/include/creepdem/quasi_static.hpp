@@ -162,7 +162,6 @@ class QuasiStaticSolver {
   Eigen::Index factor_rows_ = 0;
   Eigen::VectorXd factor_diag_;  // K's diagonal when the kept factor was made
   double factor_over_solve_ = 0;  // flops of its factorisation / flops of one solve with it
-  double factor_bytes_ = 0;       // its size as the symbolic analysis laid it out: small ones run CHOLMOD serially
   Eigen::Index walls_ = 0;       // loaded-wall unknowns at the end of K (one each, after the bodies' six)
   std::vector<int> pattern_outer_, pattern_inner_;  // K's sparsity pattern the factor was analysed for
   bool direct_refused_ = false;  // the factor was predicted above direct_max_bytes: conjugate gradients from then on
