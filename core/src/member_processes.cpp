@@ -72,11 +72,11 @@ std::string run_member_processes(const std::vector<MemberProcess>& members, int 
       const pid_t pid = spawn(members[k].argv, error);
       started[k] = true;
       if (pid < 0) {
-        failure = fmt::format("sweep member {}: {}", members[k].label, error);
+        failure = fmt::format("sweep member {}: {}", members[k].label(), error);
         break;
       }
       running.push_back({k, pid, Clock::now()});
-      if (!quiet) fmt::print(stderr, "== sweep member {}: {} started (process {})\n", members[k].number, members[k].label, pid);
+      if (!quiet) fmt::print(stderr, "== sweep member {}: {} started (process {})\n", members[k].number, members[k].label(), pid);
     }
     if (running.empty()) break;
     // Reap whoever has finished; otherwise look again shortly (a specimen may have appeared meanwhile).
@@ -93,11 +93,11 @@ std::string run_member_processes(const std::vector<MemberProcess>& members, int 
       ++done;
       if (got < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         if (failure.empty())
-          failure = fmt::format("sweep member {} failed ({}); its error is above, its log is {}", members[k].label,
+          failure = fmt::format("sweep member {} failed ({}); its error is above, its log is {}", members[k].label(),
                                 got < 0 ? std::strerror(errno) : exit_text(status), (members[k].folder / "log.txt").string());
       } else if (!quiet) {
         fmt::print(stderr, "== sweep member {}: {} done in {:.1f} s ({} of the {} to run finished)\n", members[k].number,
-                   members[k].label, seconds, done, members.size());
+                   members[k].label(), seconds, done, members.size());
       }
       running.erase(running.begin() + long(r));
       reaped = true;

@@ -12,9 +12,9 @@
 namespace creepdem {
 
 struct MemberProcess {
-  std::string label;              // the member's folder name, for messages
+  std::filesystem::path folder;   // its output folder, whose name is its label in messages
   std::string number;             // its place in the sweep, "3/27"
-  std::filesystem::path folder;   // its output folder (its log.txt is named in a failure)
+  std::string label() const { return folder.filename().string(); }
   std::vector<std::string> argv;  // the worker's whole command line (argv[0]: the executable)
   // Specimen-cache entries (one per preparation stage) that other members may share: while a running member
   // is building one of these (it does not exist yet), a member listing the same entry waits, so that the

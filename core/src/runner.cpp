@@ -285,7 +285,6 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
 MemberProcess member_process(const fs::path& file, const Overrides& overrides, const RunOptions& opt,
                              const Pipeline& member, size_t k, size_t members, const fs::path& dir) {
   MemberProcess m;
-  m.label = dir.filename().string();
   m.number = fmt::format("{}/{}", k + 1, members);
   m.folder = dir;
   const int threads = opt.threads > 0 ? opt.threads : omp_get_num_procs();
