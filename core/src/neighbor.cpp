@@ -72,11 +72,8 @@ void World::rebuild_pairs() {
   }
   int nc[3];
   const auto size_grid = [&] {
-    for (int d = 0; d < 3; ++d) {
-      nc[d] = std::max(1, int(std::floor((hi[d] - lo[d]) / cell)));
-      if (!box.enabled) nc[d] = std::max(1, int(std::floor((hi[d] - lo[d]) / cell)) + 1);
-      nc[d] = std::min(nc[d], 1 << 10);
-    }
+    for (int d = 0; d < 3; ++d)  // an open grid has a cell beyond the last particle's
+      nc[d] = std::min(std::max(1, int(std::floor((hi[d] - lo[d]) / cell)) + (box.enabled ? 0 : 1)), 1 << 10);
     return double(nc[0]) * nc[1] * nc[2];
   };
   // At most ~8 cells a particle (and a million in any case): a few spheres flung far from an open specimen would
