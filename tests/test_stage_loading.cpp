@@ -191,6 +191,25 @@ BOOST_AUTO_TEST_CASE(dynamic_mass_scaled_run_agrees_and_its_inertia_is_small) {
              boost::test_tools::tolerance(0.03));
 }
 
+// The explicit integrator with hold steps growing with time (dt_growth): its lowest period stays a fixed small
+// fraction of the time since loading, so its curve follows the quasi-static one at every sample of the hold, not
+// only at the end, with masses and steps that grow 100-fold over the hold.
+BOOST_AUTO_TEST_CASE(dynamic_growing_steps_follow_the_quasi_static_curve_through_the_hold) {
+  const CreepRun growing({{"integrator", txt("dynamic")}, {"dt_growth", num(3e-4)}, {"dt", num(5.0)}});
+  const auto [worst, compared] = worst_strain_difference(quasi_static_run(), growing);
+  BOOST_TEST_MESSAGE("growing steps: " << result(growing.host, "loading_steps") << " steps, largest "
+                                       << result(growing.host, "timestep_hold_largest_s") << " s, KE/SE max "
+                                       << result(growing.host, "kinetic_to_stored_energy_max") << "; " << compared
+                                       << " quasi-static samples, worst relative difference " << worst);
+  BOOST_TEST(compared > 50u);
+  BOOST_TEST(worst < 0.01);
+  // The step grew from the ramp's (10 s / ramp_steps) to 3e-4 x the 1510 s at the end of the hold.
+  BOOST_TEST(result(growing.host, "timestep_hold_largest_s") == 3e-4 * (kRamp + kHold),
+             boost::test_tools::tolerance(0.06));
+  BOOST_TEST(result(growing.host, "inertia_warning") == 0.0);
+  check_burgers_shape(growing);
+}
+
 BOOST_AUTO_TEST_CASE(recovery_after_unloading_follows_boltzmann_superposition) {
   const double hold = 900, recovery = 900, seating = 0.01 * kStress;
   const CreepRun r({{"duration", num(hold)}, {"recovery", num(recovery)}, {"dt", num(10.0)}});

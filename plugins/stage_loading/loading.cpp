@@ -16,11 +16,13 @@
 //   quasi_static (default): static equilibrium at the end of every step (the engine's quasi_static_step, the top
 //     platen load-controlled). No inertia and no mass scaling; the step is limited by accuracy only: adaptive
 //     in the holds (step_tolerance, up to dt = 600 s by default), or fixed at dt with step_tolerance: 0.
-//     Ramps take ramp_steps steps (default 20).
+//     Ramps take ramp_steps steps (default 50: with 20, the strain at the end of the ramp of creep_validation
+//     (quick) is 0.64% off that of 200 ramp steps, with 50 within 0.3% through the whole test; bench/README.md).
 //   dynamic: explicit steps with mass scaling, each phase's masses making its step `safety` x the critical step.
 //     Ramps use dt_ramp = ramp_time / ramp_steps (default: ~5 lowest periods of the specimen, so the load goes
 //     on quasi-statically), holds dt (default 0.5 s), the first settle_time (default ramp_time) of a hold still
-//     at dt_ramp. Local damping (default 0.7) on the particles and the platen. The top platen is a dead load
+//     at dt_ramp; or, with dt_growth > 0, hold steps growing with the time since the load went on (dt_growth x t,
+//     up to dt; see growing_phase). Local damping (default 0.7) on the particles and the platen. The top platen is a dead load
 //     (platen_control = dead_load: a small damped mass under the target force) or the engine's proportional
 //     servo with integral action (servo); see platen_dead_load.hpp for why the dead load is the default.
 //     Inertia guard: kinetic / stored energy sampled through the hold; its square root bounds the relative error
@@ -149,9 +151,12 @@ struct Loading {
                              "quasi-static, adaptive: smallest hold step as a fraction of the time since the hold "
                              "began"),
       creepdem::number_param("ramp_steps", "1", 0, 0, 1e9,
-                             "steps per ramp (0: 20 quasi-static; dynamic: ~5 lowest periods of the specimen)"),
+                             "steps per ramp (0: 50 quasi-static; dynamic: ~5 lowest periods of the specimen)"),
       creepdem::number_param("settle_time", "s", 0.0, 0.0, 1e9,
-                             "dynamic: start of a hold at the ramp's step (0: ramp_time)"),
+                             "dynamic: start of a hold at the ramp's step (0: ramp_time; none with dt_growth)"),
+      creepdem::number_param("dt_growth", "1", 0.0, 0.0, 0.1,
+                             "dynamic: hold steps of dt_growth x the time since the load went on, from the ramp's "
+                             "step up to dt (0: fixed steps of dt)"),
       creepdem::number_param("safety", "1", 0.8, 1e-3, 1.0, "dynamic: time step / critical time step"),
       creepdem::number_param("local_damping", "1", 0.7, 0.0, 0.99, "dynamic: PFC local damping coefficient"),
       creepdem::text_param("platen_control", "dead_load", "dynamic: dead_load or servo"),
@@ -235,7 +240,7 @@ struct Loading {
     std::unique_ptr<creepdem::loading::Stepper> stepper;
     uint64_t ramp_steps = uint64_t(std::llround(ctx.number("ramp_steps")));
     if (quasi_static) {
-      if (ramp_steps == 0) ramp_steps = 20;
+      if (ramp_steps == 0) ramp_steps = 50;
       stepper = std::make_unique<creepdem::loading::QuasiStatic>(ctx, pl);
     } else {
       creepdem::loading::Dynamic::Options o;
@@ -282,6 +287,11 @@ struct Loading {
       stepper = std::make_unique<creepdem::loading::Dynamic>(ctx, pl, o);
     }
     const double dt_ramp = ramp_time / double(ramp_steps);
+    const double growth = quasi_static ? 0.0 : ctx.number("dt_growth");
+    if (quasi_static && ctx.number("dt_growth") > 0)
+      throw StageError("loading: dt_growth is for integrator: dynamic (the quasi-static steps adapt by "
+                       "step_tolerance)");
+    double dt_grown = 0;  // the largest growing step taken
 
     // Sampling.
     const double t_start = resuming ? resume.t_start : api->time(h);
@@ -364,6 +374,11 @@ struct Loading {
     // The schedule's phases are numbered in order; a resumed run skips those it had done and continues the one
     // it was in from the step after its last safe point.
     int phase_count = 0;
+    uint64_t steps_taken = 0;
+    auto take_step = [&](double target_begin, double target_end) {
+      stepper->step(target_begin, target_end);
+      ++steps_taken;
+    };
     const auto skipped = [&](int index) { return resuming && index < int(resume.phase); };
     const auto resumed = [&](int index) { return resuming && index == int(resume.phase); };
 
@@ -375,7 +390,7 @@ struct Loading {
       const uint64_t every = std::max<uint64_t>(1, uint64_t(std::llround(interval / dt)));
       for (uint64_t k = resumed(index) ? uint64_t(resume.k) + 1 : 1; k <= n; ++k) {
         const double target = target_of(double(k) * dt);
-        stepper->step(target_of(double(k - 1) * dt), target);
+        take_step(target_of(double(k - 1) * dt), target);
         if (in_hold) check_hold(target, k);
         if (k % every == 0 || k == n) {
           sample(target, in_hold);
@@ -410,7 +425,7 @@ struct Loading {
         double step = std::min(dt, duration - done);
         if (duration - done - step < 0.25 * step) step = duration - done;  // no sliver of a last step
         stepper->begin_phase(step, false);
-        stepper->step(target, target);
+        take_step(target, target);
         done += step, since_sample += step;
         if (in_hold) check_hold(target, k);
         const double strain_next = strain_now(), rate_next = (strain_next - strain) / step;
@@ -434,16 +449,47 @@ struct Loading {
       }
     };
 
+    // Dynamic hold or recovery with growing steps: dt = dt_growth x the time since the load went on (`since`
+    // at the phase's start), within [dt_ramp, dt_hold], held for blocks of 5% of that time (the masses grow by
+    // 10% from one block to the next). The lowest period (a few hundred steps) is then a fixed fraction of the
+    // time, as the creep's own time scale is (retardation times of order t carry the creep at time t), so the
+    // inertial lag stays a fixed small fraction while the step grows 1000-fold over a 3 h test: more accurate
+    // early and cheaper late than one fixed step. A sample at each block's end until blocks exceed
+    // output_interval, then every output_interval.
+    auto growing_phase = [&](double duration, double since, double target, bool in_hold) {
+      const int index = phase_count++;
+      if (duration <= 0 || skipped(index)) return;
+      double done = 0, since_sample = 0;
+      uint64_t k = 0;
+      while (done < duration * (1 - 1e-12)) {
+        const double t = since + done;
+        const double dt = std::clamp(growth * t, dt_ramp, std::max(dt_ramp, dt_hold));
+        const double left = duration - done;
+        uint64_t n = std::max<uint64_t>(1, uint64_t(std::llround(std::max(dt, 0.05 * t) / dt)));
+        if (double(n) * dt > left - 0.25 * dt) n = uint64_t(std::ceil(left / dt - 1e-9));  // the last block
+        stepper->begin_phase(dt, false);
+        dt_grown = std::max(dt_grown, dt);
+        for (uint64_t i = 1; i <= n; ++i) {
+          take_step(target, target);
+          ++k, done += dt, since_sample += dt;
+          if (in_hold) check_hold(target, k);
+          if (since_sample >= out_dt * (1 - 1e-9)) sample(target, in_hold), since_sample = 0;
+        }
+        if (since_sample > 0) sample(target, in_hold), since_sample = 0;
+      }
+    };
+
     if (!resuming) sample(0.0, false);
     phase(ramp_time, dt_ramp, true, ramp_time / 20, false,
           [&](double t) { return stress * std::min(1.0, t / ramp_time); });
     // Dynamic: the first part of the hold at the ramp's step, so the ramp's elastic motion dies out (several
     // lowest periods) before the masses grow by (dt / dt_ramp)^2.
-    const double settle = stepper->needs_settling()
-                              ? std::min(hold, ctx.number("settle_time") > 0 ? ctx.number("settle_time") : ramp_time)
-                              : 0.0;
+    // Growing steps need none: their masses grow a few % at a time.
+    const double settle_time = ctx.number("settle_time") > 0 ? ctx.number("settle_time") : (growth > 0 ? 0 : ramp_time);
+    const double settle = stepper->needs_settling() ? std::min(hold, settle_time) : 0.0;
     phase(settle, dt_ramp, true, ramp_time / 20, true, [&](double) { return stress; });
     if (adaptive) adaptive_phase(hold - settle, stress, true);
+    else if (growth > 0) growing_phase(hold - settle, ramp_time + settle, stress, true);
     else phase(hold - settle, dt_hold, false, out_dt, true, [&](double) { return stress; });
     if (recovery > 0) {
       phase(ramp_time, dt_ramp, true, ramp_time / 20, false,
@@ -451,6 +497,7 @@ struct Loading {
       const double settle_r = std::min(recovery, settle);
       phase(settle_r, dt_ramp, true, ramp_time / 20, false, [&](double) { return seating; });
       if (adaptive) adaptive_phase(recovery - settle_r, seating, false);
+      else if (growth > 0) growing_phase(recovery - settle_r, ramp_time + settle_r, seating, false);
       else phase(recovery - settle_r, dt_hold, false, out_dt, false, [&](double) { return seating; });
     }
     stepper->finish();
@@ -468,6 +515,7 @@ struct Loading {
     ctx.set_result("timestep_ramp_s", dt_ramp);
     ctx.set_result("timestep_hold_s", dt_hold);
     ctx.set_result("timestep_adaptive", adaptive ? 1.0 : 0.0);
+    if (growth > 0) ctx.set_result("timestep_growth", growth), ctx.set_result("timestep_hold_largest_s", dt_grown);
     ctx.set_result("ramp_steps", double(ramp_steps));
     ctx.set_result("servo_max_rel_deviation_hold", max_dev);
     ctx.set_result("servo_rms_rel_deviation_hold", n_dev ? std::sqrt(sum_dev2 / double(n_dev)) : 0.0);
@@ -479,7 +527,8 @@ struct Loading {
     }());
     stepper->report(ctx);
     if (!quasi_static) {
-      ctx.set_result("lowest_period_estimate_hold_s", period_steps * dt_hold);
+      ctx.set_result("loading_steps", double(steps_taken));  // (the quasi-static solver reports its own)
+      ctx.set_result("lowest_period_estimate_hold_s", period_steps * (growth > 0 ? dt_grown : dt_hold));
       ctx.set_result("kinetic_to_stored_energy_max", ratio_max);
       ctx.set_result("kinetic_to_stored_energy_mean", n_ratio ? ratio_sum / double(n_ratio) : 0.0);
       ctx.set_result("kinetic_to_stored_energy_end", ratio_last);

@@ -120,6 +120,9 @@ class Dynamic final : public Stepper {
     platen_.set_step(dt, o_.platen_safety, std::max(tw.stiffness, o_.k_particle));
 
     vmax_ = o_.max_travel * p_.h0 / dt;
+    // Growing steps (dt_growth) begin a phase every few % of growth: one line per doubling is enough.
+    if (fine == logged_fine_ && dt < 2 * logged_dt_ && dt > 0.5 * logged_dt_) return;
+    logged_dt_ = dt, logged_fine_ = fine;
     char msg[256];
     std::snprintf(
         msg, sizeof msg,
@@ -171,7 +174,8 @@ class Dynamic final : public Stepper {
   creepdem::servo::IntegralServo pi_;
   creepdem::platen::DeadLoad platen_;
   double factor_ = 1, vmax_ = 1, mass_fine_ = 1, mass_coarse_ = 1, platen_mass_coarse_ = 0;
-  bool fine_ = true;
+  bool fine_ = true, logged_fine_ = true;
+  double logged_dt_ = 0;
 };
 
 }  // namespace creepdem::loading
