@@ -5,11 +5,15 @@
 #include <boost/test/unit_test.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "test_files.hpp"
 
@@ -68,4 +72,59 @@ BOOST_AUTO_TEST_CASE(dynamic_integrator_starts_on_the_clumped_specimen) {
   BOOST_TEST(double(r.at("kinetic_to_stored_energy_max")) > 0);
   BOOST_TEST(double(r.at("creep_strain_end_of_hold")) > 1e-5);
   BOOST_TEST(double(r.at("creep_strain_end_of_hold")) < 0.05);
+}
+
+namespace {
+// The quasi-static ramp of the quick specimen (30 s of hold) with `settings`: time and strain of curves.csv.
+std::vector<std::pair<double, double>> quasi_static_ramp(const std::string& name, const std::string& settings) {
+  const fs::path out = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / ("creep_validation_ramp_" + name);
+  fs::remove_all(out);
+  const std::string cmd = "cd " CREEPDEM_SOURCE_DIR " && " CREEPDEM_BINARY_DIR
+                          "/bin/creepdem run pipelines/creep_validation.yaml --fidelity quick --quiet --no-snapshots "
+                          "--no-report --threads 1 --set stages.loading.duration=30s " + settings +
+                          " --out " + out.string() + " > " + (out.string() + ".log") + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  BOOST_REQUIRE_MESSAGE(rc == 0, "creep_validation failed; see " << out.string() << ".log:\n"
+                                     << slurp(out.string() + ".log"));
+  std::vector<std::pair<double, double>> rows;
+  std::istringstream in(slurp(out / "curves.csv"));
+  std::string line;
+  std::getline(in, line);  // header: curve,time_s,stress_mpa,temperature_c,strain
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) f.push_back(c);
+    if (f.size() == 5 && f[0] == "simulated") rows.emplace_back(std::stod(f[1]), std::stod(f[4]));
+  }
+  return rows;
+}
+
+// Largest relative difference of `other` from `ref` at ref's samples from t0 to the end of the 10 s ramp (both
+// runs sample the ramp every 0.5 s).
+double worst_in_ramp(const std::vector<std::pair<double, double>>& ref,
+                     const std::vector<std::pair<double, double>>& other, double t0) {
+  double worst = 0;
+  size_t compared = 0;
+  for (const auto& [t, e] : ref) {
+    if (t < t0 - 1e-9 || t > 10.0 + 1e-9) continue;
+    for (const auto& [to, eo] : other)
+      if (std::abs(to - t) < 1e-9) worst = std::max(worst, std::abs(eo - e) / std::abs(e)), ++compared;
+  }
+  BOOST_TEST(compared == 18u);  // 1.5, 2, ..., 10 s
+  return worst;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(refined_first_ramp_step_gives_the_ramp_of_ten_times_finer_steps) {
+  // The preparation leaves the specimen preloaded: in the ramp's first second it springs back, then the
+  // platen's contacts close. The quasi-static step assumes a response linear over the step, so the default
+  // 20 ramp steps take the first one in pieces (ramp_refine 2: 1/4, 1/4, 1/2 of it); without them the strain
+  // stays ~1e-6 off over the whole ramp (measured: +8.6% at 2 s, +0.6% at 10 s against 200 steps).
+  const auto fine = quasi_static_ramp("fine", "--set stages.loading.ramp_steps=200");
+  const auto refined = quasi_static_ramp("default", "");
+  const auto plain = quasi_static_ramp("plain", "--set stages.loading.ramp_refine=0");
+  const double refined_worst = worst_in_ramp(fine, refined, 1.5), plain_worst = worst_in_ramp(fine, plain, 1.5);
+  BOOST_TEST_MESSAGE("ramp against 200 steps from 1.5 s: default " << refined_worst << ", unrefined " << plain_worst);
+  BOOST_TEST(refined_worst < 0.015);
+  BOOST_TEST(plain_worst > 0.03);
 }

@@ -16,8 +16,10 @@
 //   quasi_static (default): static equilibrium at the end of every step (the engine's quasi_static_step, the top
 //     platen load-controlled). No inertia and no mass scaling; the step is limited by accuracy only: adaptive
 //     in the holds (step_tolerance, up to dt = 600 s by default), or fixed at dt with step_tolerance: 0.
-//     Ramps take ramp_steps steps (default 50: with 20, the strain at the end of the ramp of creep_validation
-//     (quick) is 0.64% off that of 200 ramp steps, with 50 within 0.3% through the whole test; bench/README.md).
+//     Ramps take ramp_steps steps (default 20), the first of them in ramp_refine + 1 pieces (default 3: 1/4,
+//     1/4, 1/2): a preloaded specimen springs back there and the platen's contacts close, and a plain first step
+//     left the strain of creep_validation (quick) 0.64% off that of 200 ramp steps to the end of the ramp
+//     (+8.6% at 2 s); refined, within 0.6% from 1.5 s on, for 6 more factorisations (bench/README.md).
 //   dynamic: explicit steps with mass scaling, each phase's masses making its step `safety` x the critical step.
 //     Ramps use dt_ramp = ramp_time / ramp_steps (default: ~5 lowest periods of the specimen, so the load goes
 //     on quasi-statically), holds dt (default 0.5 s), the first settle_time (default ramp_time) of a hold still
@@ -151,7 +153,10 @@ struct Loading {
                              "quasi-static, adaptive: smallest hold step as a fraction of the time since the hold "
                              "began"),
       creepdem::number_param("ramp_steps", "1", 0, 0, 1e9,
-                             "steps per ramp (0: 50 quasi-static; dynamic: ~5 lowest periods of the specimen)"),
+                             "steps per ramp (0: 20 quasi-static; dynamic: ~5 lowest periods of the specimen)"),
+      creepdem::number_param("ramp_refine", "1", 4, 0, 20,
+                             "quasi-static: the ramp's first step in ramp_refine + 1 pieces, each twice the one "
+                             "before"),
       creepdem::number_param("settle_time", "s", 0.0, 0.0, 1e9,
                              "dynamic: start of a hold at the ramp's step (0: ramp_time; none with dt_growth)"),
       creepdem::number_param("dt_growth", "1", 0.0, 0.0, 0.1,
@@ -240,7 +245,7 @@ struct Loading {
     std::unique_ptr<creepdem::loading::Stepper> stepper;
     uint64_t ramp_steps = uint64_t(std::llround(ctx.number("ramp_steps")));
     if (quasi_static) {
-      if (ramp_steps == 0) ramp_steps = 50;
+      if (ramp_steps == 0) ramp_steps = 20;
       stepper = std::make_unique<creepdem::loading::QuasiStatic>(ctx, pl);
     } else {
       creepdem::loading::Dynamic::Options o;
@@ -382,7 +387,12 @@ struct Loading {
     const auto skipped = [&](int index) { return resuming && index < int(resume.phase); };
     const auto resumed = [&](int index) { return resuming && index == int(resume.phase); };
 
-    auto phase = [&](double duration, double dt, bool fine, double interval, bool in_hold, auto target_of) {
+    // With refine_start (quasi-static ramps), the first step is taken in ramp_refine + 1 pieces, each twice as
+    // long as the one before: that is where the platen's contacts form and the preparation's preload springs
+    // back, the one place in a ramp where the response is not linear over a step.
+    const int refine = quasi_static ? int(std::lround(ctx.number("ramp_refine"))) : 0;
+    auto phase = [&](double duration, double dt, bool fine, double interval, bool in_hold, bool refine_start,
+                     auto target_of) {
       const int index = phase_count++;
       if (duration <= 0 || skipped(index)) return;
       stepper->begin_phase(dt, fine);
@@ -390,7 +400,18 @@ struct Loading {
       const uint64_t every = std::max<uint64_t>(1, uint64_t(std::llround(interval / dt)));
       for (uint64_t k = resumed(index) ? uint64_t(resume.k) + 1 : 1; k <= n; ++k) {
         const double target = target_of(double(k) * dt);
-        take_step(target_of(double(k - 1) * dt), target);
+        if (k == 1 && refine_start && refine > 0) {
+          double t0 = 0;
+          for (int i = refine; i >= 0; --i) {
+            const double t1 = dt * std::ldexp(1.0, -i);
+            stepper->begin_phase(t1 - t0, fine);
+            take_step(target_of(t0), target_of(t1));
+            t0 = t1;
+          }
+          stepper->begin_phase(dt, fine);
+        } else {
+          take_step(target_of(double(k - 1) * dt), target);
+        }
         if (in_hold) check_hold(target, k);
         if (k % every == 0 || k == n) {
           sample(target, in_hold);
@@ -480,25 +501,25 @@ struct Loading {
     };
 
     if (!resuming) sample(0.0, false);
-    phase(ramp_time, dt_ramp, true, ramp_time / 20, false,
+    phase(ramp_time, dt_ramp, true, ramp_time / 20, false, true,
           [&](double t) { return stress * std::min(1.0, t / ramp_time); });
     // Dynamic: the first part of the hold at the ramp's step, so the ramp's elastic motion dies out (several
     // lowest periods) before the masses grow by (dt / dt_ramp)^2.
     // Growing steps need none: their masses grow a few % at a time.
     const double settle_time = ctx.number("settle_time") > 0 ? ctx.number("settle_time") : (growth > 0 ? 0 : ramp_time);
     const double settle = stepper->needs_settling() ? std::min(hold, settle_time) : 0.0;
-    phase(settle, dt_ramp, true, ramp_time / 20, true, [&](double) { return stress; });
+    phase(settle, dt_ramp, true, ramp_time / 20, true, false, [&](double) { return stress; });
     if (adaptive) adaptive_phase(hold - settle, stress, true);
     else if (growth > 0) growing_phase(hold - settle, ramp_time + settle, stress, true);
-    else phase(hold - settle, dt_hold, false, out_dt, true, [&](double) { return stress; });
+    else phase(hold - settle, dt_hold, false, out_dt, true, false, [&](double) { return stress; });
     if (recovery > 0) {
-      phase(ramp_time, dt_ramp, true, ramp_time / 20, false,
+      phase(ramp_time, dt_ramp, true, ramp_time / 20, false, true,
             [&](double t) { return stress + (seating - stress) * std::min(1.0, t / ramp_time); });
       const double settle_r = std::min(recovery, settle);
-      phase(settle_r, dt_ramp, true, ramp_time / 20, false, [&](double) { return seating; });
+      phase(settle_r, dt_ramp, true, ramp_time / 20, false, false, [&](double) { return seating; });
       if (adaptive) adaptive_phase(recovery - settle_r, seating, false);
       else if (growth > 0) growing_phase(recovery - settle_r, ramp_time + settle_r, seating, false);
-      else phase(recovery - settle_r, dt_hold, false, out_dt, false, [&](double) { return seating; });
+      else phase(recovery - settle_r, dt_hold, false, out_dt, false, false, [&](double) { return seating; });
     }
     stepper->finish();
     Resume::clear(ctx);
