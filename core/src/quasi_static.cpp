@@ -42,6 +42,12 @@ struct Linearised {
   Mat3 kc;
   double an, bn;  // normal force at no motion, and its slope in the overlap increment
 };
+// A stiffness that is not positive definite: softening contacts (damage) over the step, which a shorter step
+// may not have (step_within halves it), or a specimen that fails.
+class NotPositiveDefinite : public Error {
+ public:
+  using Error::Error;
+};
 }  // namespace
 
 #ifdef CREEPDEM_WITH_CHOLMOD
@@ -377,8 +383,11 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
     stats.factor_seconds += seconds_since(t0);
     if (factor_->info() != Eigen::Success) {
       factor_.reset();
-      fail("the sparse factorisation failed: the stiffness is not positive definite, i.e. contacts are softening "
-           "(damage near rupture: a specimen failing) or part of the specimen is unsupported");
+      throw NotPositiveDefinite(fmt::format(
+          "quasi-static step at t = {:.6g} s: the equilibrium solve failed (the sparse factorisation failed: the "
+          "stiffness is not positive definite, i.e. contacts are softening (damage near rupture: a specimen "
+          "failing) or part of the specimen is unsupported, also over steps of 1/{} of this one)",
+          w_.time, 1 << opt_.max_halvings));
     }
     if (!pcg(10)) fail(fmt::format("direct solve, relative residual {:.3g}", stats.cg_error));
     return;
@@ -446,13 +455,23 @@ QuasiStaticStats QuasiStaticSolver::step_within(double dt, const std::vector<Wal
     else *snapshots_[size_t(depth)] = w_;
     before = snapshots_[size_t(depth)].get();
   }
-  QuasiStaticStats stats = advance(dt, loads, true, load);
-  for (int c = 0; c < opt_.max_corrections && load > 0 && stats.load_error > opt_.residual_tolerance * load; ++c) {
-    QuasiStaticStats more = advance(1e-6 * dt, loads, false, load);
-    more.corrections = 1;
-    accumulate(stats, more);
+  QuasiStaticStats stats;
+  bool softened = false;
+  try {
+    stats = advance(dt, loads, true, load);
+    for (int c = 0; c < opt_.max_corrections && load > 0 && stats.load_error > opt_.residual_tolerance * load; ++c) {
+      QuasiStaticStats more = advance(1e-6 * dt, loads, false, load);
+      more.corrections = 1;
+      accumulate(stats, more);
+    }
+  } catch (const NotPositiveDefinite&) {
+    // Damaging contacts lose more force over a long step than their stiffness gains: a shorter step may be
+    // fine (seen: burgers_damage at 5e-5 1/s on the quick specimen, K indefinite at a 60 s step at t = 450 s,
+    // creeping on for 3 h at shorter ones). After max_halvings the specimen is failing: the error stands.
+    if (!may_halve) throw;
+    softened = true;
   }
-  if (!may_halve || stats.load_error <= opt_.reject_tolerance * load) return stats;
+  if (!softened && (!may_halve || stats.load_error <= opt_.reject_tolerance * load)) return stats;
   w_ = *before;
   QuasiStaticStats halves;
   halves.halvings = 1;
