@@ -154,7 +154,7 @@ struct Loading {
                              "began"),
       creepdem::number_param("ramp_steps", "1", 0, 0, 1e9,
                              "steps per ramp (0: 20 quasi-static; dynamic: ~5 lowest periods of the specimen)"),
-      creepdem::number_param("ramp_refine", "1", 4, 0, 20,
+      creepdem::number_param("ramp_refine", "1", 2, 0, 20,
                              "quasi-static: the ramp's first step in ramp_refine + 1 pieces, each twice the one "
                              "before"),
       creepdem::number_param("settle_time", "s", 0.0, 0.0, 1e9,
