@@ -7,8 +7,9 @@
 //  - the same with the dynamic (explicit, mass-scaled) integrator, whose inertia guard stays quiet here;
 //  - unloading and recovery follow Boltzmann superposition of the Burger's curve fitted to the hold.
 // Run sizes: 10 s ramp, 1500 s hold (2.3 retardation times); quasi-static adaptive steps of at most 10 s (20 in
-// the ramp), and once fixed 10 s steps (170 in all) against the default adaptive ones; dynamic 0.25 s steps
-// (~6500 with the ramp and the settling start of the hold).
+// the ramp, the first in three pieces), and once fixed 10 s steps (170 in all) against the default adaptive ones;
+// dynamic 0.25 s steps (~6500 with the ramp and the settling start of the hold), and once growing steps (dt_growth
+// 3e-4, ~14,000).
 // The platens have contact_assignment's default friction 0.5 (the quasi-static solver does not converge with the
 // lateral rigid-body modes frictionless platens leave) and the `linear` law (see CreepRun).
 #define BOOST_TEST_MODULE stage_loading

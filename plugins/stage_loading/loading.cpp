@@ -19,14 +19,15 @@
 //     Ramps take ramp_steps steps (default 20), the first of them in ramp_refine + 1 pieces (default 3: 1/4,
 //     1/4, 1/2): a preloaded specimen springs back there and the platen's contacts close, and a plain first step
 //     left the strain of creep_validation (quick) 0.64% off that of 200 ramp steps to the end of the ramp
-//     (+8.6% at 2 s); refined, within 0.6% from 1.5 s on, for 6 more factorisations (bench/README.md).
+//     (+8.6% at 1.5 s); refined, within 0.6% from 1.5 s on, for 6 more factorisations (bench/README.md).
 //   dynamic: explicit steps with mass scaling, each phase's masses making its step `safety` x the critical step.
 //     Ramps use dt_ramp = ramp_time / ramp_steps (default: ~5 lowest periods of the specimen, so the load goes
 //     on quasi-statically), holds dt (default 0.5 s), the first settle_time (default ramp_time) of a hold still
 //     at dt_ramp; or, with dt_growth > 0, hold steps growing with the time since the load went on (dt_growth x t,
-//     up to dt; see growing_phase). Local damping (default 0.7) on the particles and the platen. The top platen is a dead load
-//     (platen_control = dead_load: a small damped mass under the target force) or the engine's proportional
-//     servo with integral action (servo); see platen_dead_load.hpp for why the dead load is the default.
+//     up to dt; see growing_phase). Local damping (default 0.7) on the particles and the platen. The top platen
+//     is a dead load (platen_control = dead_load: a small damped mass under the target force) or the engine's
+//     proportional servo with integral action (servo); see platen_dead_load.hpp for why the dead load is the
+//     default.
 //     Inertia guard: kinetic / stored energy sampled through the hold; its square root bounds the relative error
 //     of the fitted time constants (about twice it, on FCC blocks); above energy_ratio_warn the stage warns
 //     (inertia_warning = 1). The lowest period grows with the specimen's height (a bonded FCC block 14 diameters
