@@ -380,11 +380,6 @@ struct Loading {
     // The schedule's phases are numbered in order; a resumed run skips those it had done and continues the one
     // it was in from the step after its last safe point.
     int phase_count = 0;
-    uint64_t steps_taken = 0;
-    auto take_step = [&](double target_begin, double target_end) {
-      stepper->step(target_begin, target_end);
-      ++steps_taken;
-    };
     const auto skipped = [&](int index) { return resuming && index < int(resume.phase); };
     const auto resumed = [&](int index) { return resuming && index == int(resume.phase); };
 
@@ -406,12 +401,12 @@ struct Loading {
           for (int i = refine; i >= 0; --i) {
             const double t1 = dt * std::ldexp(1.0, -i);
             stepper->begin_phase(t1 - t0, fine);
-            take_step(target_of(t0), target_of(t1));
+            stepper->step(target_of(t0), target_of(t1));
             t0 = t1;
           }
           stepper->begin_phase(dt, fine);
         } else {
-          take_step(target_of(double(k - 1) * dt), target);
+          stepper->step(target_of(double(k - 1) * dt), target);
         }
         if (in_hold) check_hold(target, k);
         if (k % every == 0 || k == n) {
@@ -447,7 +442,7 @@ struct Loading {
         double step = std::min(dt, duration - done);
         if (duration - done - step < 0.25 * step) step = duration - done;  // no sliver of a last step
         stepper->begin_phase(step, false);
-        take_step(target, target);
+        stepper->step(target, target);
         done += step, since_sample += step;
         if (in_hold) check_hold(target, k);
         const double strain_next = strain_now(), rate_next = (strain_next - strain) / step;
@@ -492,7 +487,7 @@ struct Loading {
         stepper->begin_phase(dt, false);
         dt_grown = std::max(dt_grown, dt);
         for (uint64_t i = 1; i <= n; ++i) {
-          take_step(target, target);
+          stepper->step(target, target);
           ++k, done += dt, since_sample += dt;
           if (in_hold) check_hold(target, k);
           if (since_sample >= out_dt * (1 - 1e-9)) sample(target, in_hold), since_sample = 0;
@@ -549,7 +544,6 @@ struct Loading {
     }());
     stepper->report(ctx);
     if (!quasi_static) {
-      ctx.set_result("loading_steps", double(steps_taken));  // (the quasi-static solver reports its own)
       ctx.set_result("lowest_period_estimate_hold_s", period_steps * (growth > 0 ? dt_grown : dt_hold));
       ctx.set_result("kinetic_to_stored_energy_max", ratio_max);
       ctx.set_result("kinetic_to_stored_energy_mean", n_ratio ? ratio_sum / double(n_ratio) : 0.0);

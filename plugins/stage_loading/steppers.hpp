@@ -146,6 +146,7 @@ class Dynamic final : public Stepper {
           "servo");
     }
     ctx_.run_steps(1);
+    ++steps_;
     if (!fine_) platen_mass_coarse_ = platen_.mass();
   }
   void finish() override {
@@ -160,6 +161,7 @@ class Dynamic final : public Stepper {
     ctx.set_result("mass_scale_ramp", mass_fine_ / base);
     ctx.set_result("mass_scale_hold", mass_coarse_ / base);
     ctx.set_result("platen_mass_hold_kg", platen_mass_coarse_);
+    ctx.set_result("loading_steps", double(steps_));
   }
   bool needs_settling() const override { return true; }
 
@@ -176,6 +178,7 @@ class Dynamic final : public Stepper {
   double factor_ = 1, vmax_ = 1, mass_fine_ = 1, mass_coarse_ = 1, platen_mass_coarse_ = 0;
   bool fine_ = true, logged_fine_ = true;
   double logged_dt_ = 0;
+  uint64_t steps_ = 0;
 };
 
 }  // namespace creepdem::loading
