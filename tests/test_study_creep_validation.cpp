@@ -12,8 +12,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <utility>
-#include <vector>
+
+#include <creepdem/curves.hpp>
 
 #include "test_files.hpp"
 
@@ -21,16 +21,24 @@ namespace fs = std::filesystem;
 
 namespace {
 using test_files::slurp;
+
+// Runs pipelines/creep_validation.yaml at quick fidelity through the real CLI with `flags` into
+// test_scratch/<folder> (its console output in <folder>.log); fails the test case when the run fails.
+fs::path run_quick(const std::string& folder, const std::string& flags) {
+  const fs::path out = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / folder;
+  fs::remove_all(out);
+  const std::string cmd = "cd " CREEPDEM_SOURCE_DIR " && " CREEPDEM_BINARY_DIR
+                          "/bin/creepdem run pipelines/creep_validation.yaml --fidelity quick --quiet --no-snapshots " +
+                          flags + " --out " + out.string() + " > " + (out.string() + ".log") + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  BOOST_REQUIRE_MESSAGE(rc == 0, "creep_validation (" << flags << ") failed; see " << out.string() << ".log:\n"
+                                                       << slurp(out.string() + ".log"));
+  return out;
+}
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(quick_fidelity_runs_end_to_end) {
-  const fs::path out = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / "creep_validation_quick";
-  fs::remove_all(out);
-  const std::string cmd = "cd " CREEPDEM_SOURCE_DIR " && " CREEPDEM_BINARY_DIR
-                          "/bin/creepdem run pipelines/creep_validation.yaml --fidelity quick --quiet --no-snapshots "
-                          "--out " + out.string() + " > " + (out.string() + ".log") + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  BOOST_REQUIRE_MESSAGE(rc == 0, "creep_validation failed; see " << out.string() << ".log:\n" << slurp(out.string() + ".log"));
+  const fs::path out = run_quick("creep_validation_quick", "");
   const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
   const auto& r = summary.contains("results") ? summary["results"] : summary;
   const double initial = r.at("creep_rate_initial_per_s"), isokinetic = r.at("creep_rate_isokinetic_per_s");
@@ -56,15 +64,9 @@ BOOST_AUTO_TEST_CASE(dynamic_integrator_starts_on_the_clumped_specimen) {
   // The explicit (mass-scaled) integrator on the same specimen, 10 min of hold: the preparation leaves clumps
   // moving (tens of m/s at quick fidelity), which the host's stop_clumps (ABI 1.1) now stops, so the stage
   // starts instead of refusing; its inertia guard reports the kinetic-to-stored energy ratio of the hold.
-  const fs::path out = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / "creep_validation_quick_dynamic";
-  fs::remove_all(out);
-  const std::string cmd = "cd " CREEPDEM_SOURCE_DIR " && " CREEPDEM_BINARY_DIR
-                          "/bin/creepdem run pipelines/creep_validation.yaml --fidelity quick --quiet --no-snapshots "
-                          "--no-report --set stages.loading.integrator=dynamic --set stages.loading.duration=600s "
-                          "--out " + out.string() + " > " + (out.string() + ".log") + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  BOOST_REQUIRE_MESSAGE(rc == 0, "dynamic creep_validation failed; see " << out.string() << ".log:\n"
-                                     << slurp(out.string() + ".log"));
+  const fs::path out = run_quick("creep_validation_quick_dynamic",
+                                 "--no-report --set stages.loading.integrator=dynamic "
+                                 "--set stages.loading.duration=600s");
   const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
   const auto& r = summary.contains("results") ? summary["results"] : summary;
   BOOST_TEST(double(r.at("kinetic_energy_at_start_j")) > 0);  // the preparation did leave motion
@@ -75,40 +77,24 @@ BOOST_AUTO_TEST_CASE(dynamic_integrator_starts_on_the_clumped_specimen) {
 }
 
 namespace {
-// The quasi-static ramp of the quick specimen (30 s of hold) with `settings`: time and strain of curves.csv.
-std::vector<std::pair<double, double>> quasi_static_ramp(const std::string& name, const std::string& settings) {
-  const fs::path out = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / ("creep_validation_ramp_" + name);
-  fs::remove_all(out);
-  const std::string cmd = "cd " CREEPDEM_SOURCE_DIR " && " CREEPDEM_BINARY_DIR
-                          "/bin/creepdem run pipelines/creep_validation.yaml --fidelity quick --quiet --no-snapshots "
-                          "--no-report --threads 1 --set stages.loading.duration=30s " + settings +
-                          " --out " + out.string() + " > " + (out.string() + ".log") + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  BOOST_REQUIRE_MESSAGE(rc == 0, "creep_validation failed; see " << out.string() << ".log:\n"
-                                     << slurp(out.string() + ".log"));
-  std::vector<std::pair<double, double>> rows;
-  std::istringstream in(slurp(out / "curves.csv"));
-  std::string line;
-  std::getline(in, line);  // header: curve,time_s,stress_mpa,temperature_c,strain
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream cells(line);
-    for (std::string c; std::getline(cells, c, ',');) f.push_back(c);
-    if (f.size() == 5 && f[0] == "simulated") rows.emplace_back(std::stod(f[1]), std::stod(f[4]));
-  }
-  return rows;
+// The quasi-static ramp of the quick specimen (30 s of hold, one thread) with `settings`: its curve.
+creepdem::Curve quasi_static_ramp(const std::string& name, const std::string& settings) {
+  const fs::path out = run_quick("creep_validation_ramp_" + name,
+                                 "--no-report --threads 1 --set stages.loading.duration=30s " + settings);
+  return creepdem::find_curve(creepdem::read_curves(out / "curves.csv"), "simulated", "curves.csv");
 }
 
 // Largest relative difference of `other` from `ref` at ref's samples from t0 to the end of the 10 s ramp (both
 // runs sample the ramp every 0.5 s).
-double worst_in_ramp(const std::vector<std::pair<double, double>>& ref,
-                     const std::vector<std::pair<double, double>>& other, double t0) {
+double worst_in_ramp(const creepdem::Curve& ref, const creepdem::Curve& other, double t0) {
   double worst = 0;
   size_t compared = 0;
-  for (const auto& [t, e] : ref) {
+  for (size_t k = 0; k < ref.size(); ++k) {
+    const double t = ref.time_s[k], e = ref.strain[k];
     if (t < t0 - 1e-9 || t > 10.0 + 1e-9) continue;
-    for (const auto& [to, eo] : other)
-      if (std::abs(to - t) < 1e-9) worst = std::max(worst, std::abs(eo - e) / std::abs(e)), ++compared;
+    for (size_t m = 0; m < other.size(); ++m)
+      if (std::abs(other.time_s[m] - t) < 1e-9)
+        worst = std::max(worst, std::abs(other.strain[m] - e) / std::abs(e)), ++compared;
   }
   BOOST_TEST(compared == 18u);  // 1.5, 2, ..., 10 s
   return worst;
