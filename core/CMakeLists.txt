@@ -6,6 +6,11 @@ target_link_libraries(creepdem_core
   PUBLIC Eigen3::Eigen fmt::fmt yaml-cpp OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES} ${CMAKE_DL_LIBS}
   PRIVATE creepdem_warnings)
 target_include_directories(creepdem_core PUBLIC ${HDF5_C_INCLUDE_DIRS})
+# The force loop's square roots and divisions may neither set errno nor be assumed to trap (nothing reads either;
+# the values are the same): otherwise GCC keeps each one scalar behind a branch and cannot vectorise the loops
+# that take them.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/forces.cpp PROPERTIES
+  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(creepdem ${CLI_SOURCES})

@@ -44,17 +44,6 @@ inline void store(double* p, V3 v) { p[0] = v.x, p[1] = v.y, p[2] = v.z; }
 inline void add_to(double* p, V3 v) { p[0] += v.x, p[1] += v.y, p[2] += v.z; }
 inline void subtract_from(double* p, V3 v) { p[0] -= v.x, p[1] -= v.y, p[2] -= v.z; }
 
-// Keeps a tangent history vector in the current tangent plane with its length unchanged: the contact
-// frame has rotated, the stored shear has not changed (objectivity under rigid rotation).
-inline void rotate_into_plane(double* h, V3 n) {
-  const V3 v0 = load(h);
-  const double len2 = dot(v0, v0);
-  if (len2 == 0) return;
-  const V3 v = v0 - dot(v0, n) * n;
-  const double now2 = dot(v, v);
-  store(h, now2 > 0 ? std::sqrt(len2 / now2) * v : v);
-}
-
 // cos and sin of the twist angle, which is tiny in every step (a spin times dt): their Taylor series to x^8,
 // exact to rounding below 1e-2 rad, instead of libm's sincos, which took an eighth of the Hooke-box
 // benchmark's time (perf, one thread).
@@ -71,6 +60,52 @@ inline void small_angle_cos_sin(double x, double& c, double& s) {
 // Pairs per block: the block's geometry stays in L1.
 constexpr size_t kBlock = 64;
 
+// Tangent history vectors waiting to be turned (pass 4), as arrays of x, y and z so that the turning vectorises.
+// Each is kept in the current tangent plane with its length unchanged (the contact frame has rotated, the stored
+// shear has not changed: objectivity under rigid rotation), then turned about the normal by the twist angle
+// (given as its cos and sin).
+struct TangentTurns {
+  static constexpr size_t kCapacity = 2 * kBlock;
+  double* slot[kCapacity];
+  double hx[kCapacity], hy[kCapacity], hz[kCapacity];
+  double nx[kCapacity], ny[kCapacity], nz[kCapacity];
+  double cos_twist[kCapacity], sin_twist[kCapacity];
+  size_t count = 0;
+
+  void add(double* h, V3 n, double c, double s) {
+    slot[count] = h;
+    hx[count] = h[0], hy[count] = h[1], hz[count] = h[2];
+    nx[count] = n.x, ny[count] = n.y, nz[count] = n.z;
+    cos_twist[count] = c, sin_twist[count] = s;
+    ++count;
+  }
+
+  // Turns the waiting vectors and writes them back. A zero vector stays zero (its scale is 1), and a zero
+  // twist (cos 1, sin 0) leaves the projected vector exactly as it is.
+  void turn() {
+    const size_t m = count;
+    for (size_t e = 0; e < m; ++e) {
+      const double x = hx[e], y = hy[e], z = hz[e], ax = nx[e], ay = ny[e], az = nz[e];
+      const double len2 = x * x + y * y + z * z;
+      const double along = x * ax + y * ay + z * az;
+      const double px = x - along * ax, py = y - along * ay, pz = z - along * az;
+      const double now2 = px * px + py * py + pz * pz;
+      // The root and division are taken for every slot and the result selected after (a vector without
+      // in-plane part keeps scale 1), so the loop has no branch.
+      const bool in_plane = now2 > 0;
+      const double root = std::sqrt(len2 / (in_plane ? now2 : 1.0));
+      const double scale = in_plane ? root : 1.0;
+      const double vx = scale * px, vy = scale * py, vz = scale * pz;
+      const double c = cos_twist[e], s = sin_twist[e];
+      hx[e] = c * vx + s * (ay * vz - az * vy);
+      hy[e] = c * vy + s * (az * vx - ax * vz);
+      hz[e] = c * vz + s * (ax * vy - ay * vx);
+    }
+    for (size_t e = 0; e < m; ++e) slot[e][0] = hx[e], slot[e][1] = hy[e], slot[e][2] = hz[e];
+    count = 0;
+  }
+};
+
 // The geometry pass's output for one block: the contacts (with normal and overlap) and the other pairs.
 struct BlockGeometry {
   uint32_t contact[kBlock];
@@ -83,6 +118,7 @@ struct BlockGeometry {
   creepdem_contact_output output[kBlock];
   const double* law_params[kBlock];  // each contact's parameter set and history, as the batched law call takes them
   double* law_history[kBlock];
+  TangentTurns turns;
 };
 
 // Where one thread adds its pairs' forces (x, y, z per particle or wall).
@@ -223,9 +259,13 @@ struct PairKernel {
   }
 
   // Pass 4: a new contact gets its model and a fresh history; every tangent history is turned into the
-  // current tangent plane. Done for the whole block before any law runs, so that the divisions and square
-  // roots of many contacts overlap instead of waiting in line before each law.
+  // current tangent plane and by the bodies' twist. The turning is done in three loops: the slots are copied
+  // into the block's own arrays, turned in a loop without branches (which the compiler vectorises: the square
+  // root and division of four slots at once, where one slot after another waited ~40 cycles on them), and
+  // copied back.
   void histories(BlockGeometry& g) const {
+    TangentTurns& t = g.turns;
+    t.count = 0;
     for (size_t c = 0; c < g.contacts; ++c) {
       const size_t k = g.contact[c];
       double* h = history + k * H;
@@ -254,17 +294,14 @@ struct PairKernel {
       const V3 n = g.normal[c];
       V3 spin = load(w + 3 * size_t(i));
       if (j >= 0) spin = spin + load(w + 3 * size_t(j));
-      const double twist = 0.5 * dot(spin, n) * dt;
       double ct, st;
-      small_angle_cos_sin(twist, ct, st);
+      small_angle_cos_sin(0.5 * dot(spin, n) * dt, ct, st);
       for (int off : slots) {
-        rotate_into_plane(h + off, n);
-        if (twist != 0) {
-          const V3 v = load(h + off);
-          store(h + off, ct * v + st * cross(n, v));
-        }
+        if (t.count == TangentTurns::kCapacity) t.turn();
+        t.add(h + off, n, ct, st);
       }
     }
+    t.turn();
   }
 
   // Pass 5: every contact through its law: one call per run of consecutive contacts of one model (a block is
@@ -342,7 +379,7 @@ struct PairKernel {
 // (14% fewer instructions, about 5% less time here). Builds that already target AVX2 (CREEPDEM_NATIVE) skip it.
 #if defined(__x86_64__) && defined(__ELF__) && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && \
     !defined(__AVX2__)
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+__attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
 #endif
 void process_block(const PairKernel& kernel, size_t k0, size_t k1, BlockGeometry& g, const SumsView& sums) {
   kernel.geometry(k0, k1, g);
