@@ -109,6 +109,24 @@ BOOST_AUTO_TEST_CASE(platen_stress_stays_within_two_percent_through_the_hold) {
   BOOST_TEST(r.host.curves.back().temperature_c == 40.0);
 }
 
+// ramp_output_interval sets the ramp's sampling alone: 1 s instead of the default ramp_time / 20 gives 10 ramp
+// samples instead of 20, the hold's samples and the curve unchanged.
+BOOST_AUTO_TEST_CASE(ramp_output_interval_samples_the_ramp_and_leaves_the_curve) {
+  const auto& fine = quasi_static_run();
+  const CreepRun coarse({{"dt", num(10.0)}, {"ramp_output_interval", num(1.0)}});
+  auto ramp_samples = [](const CreepRun& r) {
+    size_t n = 0;
+    for (double t : r.host.arrays.at("creep_time_s")) n += t > 0 && t <= kRamp + 1e-9;
+    return n;
+  };
+  BOOST_TEST(ramp_samples(fine) == 20u);
+  BOOST_TEST(ramp_samples(coarse) == 10u);
+  const auto& e_fine = fine.host.arrays.at("creep_strain");
+  const auto& e_coarse = coarse.host.arrays.at("creep_strain");
+  BOOST_TEST(e_fine.size() == e_coarse.size() + 10);
+  BOOST_TEST(e_coarse.back() == e_fine.back(), boost::test_tools::tolerance(1e-6));
+}
+
 BOOST_AUTO_TEST_CASE(bonded_block_creeps_with_a_burgers_curve) {
   const auto& r = quasi_static_run();
   BOOST_TEST_MESSAGE("quasi-static: " << result(r.host, "quasi_static_steps") << " steps, CG iterations mean "

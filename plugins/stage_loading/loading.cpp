@@ -17,7 +17,8 @@
 //     platen load-controlled). No inertia and no mass scaling; the step is limited by accuracy only: adaptive
 //     in the holds (step_tolerance, up to dt = 600 s by default), or fixed at dt with step_tolerance: 0.
 //     Ramps take ramp_steps steps (default 20), the first of them in ramp_refine + 1 pieces (default 3: 1/4,
-//     1/4, 1/2): a preloaded specimen springs back there and the platen's contacts close, and a plain first step
+//     1/4, 1/2): the specimen springs back there (its packing's forces, held by the side walls until t = 0)
+//     and the platen's contacts close, and a plain first step
 //     left the strain of creep_validation (quick) 0.64% off that of 200 ramp steps to the end of the ramp
 //     (+8.6% at 1.5 s); refined, within 0.6% from 1.5 s on, for 6 more factorisations (bench/README.md).
 //   dynamic: explicit steps with mass scaling, each phase's masses making its step `safety` x the critical step.
@@ -41,8 +42,8 @@
 // state live in this plugin and its masses are scaled, so a run killed in a dynamic loading stage redoes it.
 //
 // Output: axial strain = (h0 - h(t)) / h0 with h the platen gap (compressive > 0), the stress measured on the top
-// platen, every output_interval (ramps: ramp_time / 20) into curves.csv (curve name param) and the HDF5 series
-// (ctx record), and on the blackboard for postprocess ("creep_curve"):
+// platen, every output_interval (ramps: ramp_output_interval, default ramp_time / 20) into curves.csv (curve name
+// param) and the HDF5 series (ctx record), and on the blackboard for postprocess ("creep_curve"):
 //   "creep_time_s", "creep_strain", "creep_stress_pa": the samples;
 //   "creep_schedule" = [stress_pa, ramp_time_s, hold_s, unload_ramp_s, recovery_s, h0_m, area_m2,
 //                       temperature_c, seating_stress_pa].
@@ -177,6 +178,8 @@ struct Loading {
       creepdem::number_param("stress_fault_deviation", "1", 0.25, 1e-6, 1e9,
                              "stop when the platen stress in the hold is off its target by more than this fraction"),
       creepdem::number_param("output_interval", "s", 30.0, 1e-9, 1e9, "sampling interval of the hold/recovery"),
+      creepdem::number_param("ramp_output_interval", "s", 0.0, 0.0, 1e9,
+                             "sampling interval of the ramps and the settle (0: ramp_time / 20)"),
       creepdem::number_param("safe_point_samples", "1", 10, 1, 1e9,
                              "quasi-static: samples between the stage's safe points (where a checkpoint may be "
                              "written); each drops the solver's sparse factor so that a resumed run computes the "
@@ -384,8 +387,8 @@ struct Loading {
     const auto resumed = [&](int index) { return resuming && index == int(resume.phase); };
 
     // With refine_start (quasi-static ramps), the first step is taken in ramp_refine + 1 pieces, each twice as
-    // long as the one before: that is where the platen's contacts form and the preparation's preload springs
-    // back, the one place in a ramp where the response is not linear over a step.
+    // long as the one before: that is where the platen's contacts form and the specimen springs back
+    // from its packing's forces once the side walls are off, the one place in a ramp where the response is not linear over a step.
     const int refine = quasi_static ? int(std::lround(ctx.number("ramp_refine"))) : 0;
     auto phase = [&](double duration, double dt, bool fine, double interval, bool in_hold, bool refine_start,
                      auto target_of) {
@@ -496,23 +499,27 @@ struct Loading {
       }
     };
 
+    // Ramps sample at least every step; finer than ramp_time / 20 shows the ramp's transients (e.g. an explicit
+    // run's vibration after the side walls come off at t = 0, bench/README.md).
+    const double ramp_out_dt =
+        ctx.number("ramp_output_interval") > 0 ? ctx.number("ramp_output_interval") : ramp_time / 20;
     if (!resuming) sample(0.0, false);
-    phase(ramp_time, dt_ramp, true, ramp_time / 20, false, true,
+    phase(ramp_time, dt_ramp, true, ramp_out_dt, false, true,
           [&](double t) { return stress * std::min(1.0, t / ramp_time); });
     // Dynamic: the first part of the hold at the ramp's step, so the ramp's elastic motion dies out (several
     // lowest periods) before the masses grow by (dt / dt_ramp)^2.
     // Growing steps need none: their masses grow a few % at a time.
     const double settle_time = ctx.number("settle_time") > 0 ? ctx.number("settle_time") : (growth > 0 ? 0 : ramp_time);
     const double settle = stepper->needs_settling() ? std::min(hold, settle_time) : 0.0;
-    phase(settle, dt_ramp, true, ramp_time / 20, true, false, [&](double) { return stress; });
+    phase(settle, dt_ramp, true, ramp_out_dt, true, false, [&](double) { return stress; });
     if (adaptive) adaptive_phase(hold - settle, stress, true);
     else if (growth > 0) growing_phase(hold - settle, ramp_time + settle, stress, true);
     else phase(hold - settle, dt_hold, false, out_dt, true, false, [&](double) { return stress; });
     if (recovery > 0) {
-      phase(ramp_time, dt_ramp, true, ramp_time / 20, false, true,
+      phase(ramp_time, dt_ramp, true, ramp_out_dt, false, true,
             [&](double t) { return stress + (seating - stress) * std::min(1.0, t / ramp_time); });
       const double settle_r = std::min(recovery, settle);
-      phase(settle_r, dt_ramp, true, ramp_time / 20, false, false, [&](double) { return seating; });
+      phase(settle_r, dt_ramp, true, ramp_out_dt, false, false, [&](double) { return seating; });
       if (adaptive) adaptive_phase(recovery - settle_r, seating, false);
       else if (growth > 0) growing_phase(recovery - settle_r, ramp_time + settle_r, seating, false);
       else phase(recovery - settle_r, dt_hold, false, out_dt, false, false, [&](double) { return seating; });
