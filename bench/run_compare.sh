@@ -115,6 +115,9 @@ for r in rows:
     groups.setdefault((r[0], int(r[1])), []).append(r)
 def pss(wall): return N * steps / wall
 def med(g): return statistics.median(float(r[3]) for r in g)
+# Other work on the machine (a virtual machine: its host's load is invisible here) only ever slows a run down, so
+# the fastest run of each configuration is the closest to the code's own speed; both ratios are printed.
+def fastest(g): return min(float(r[3]) for r in g)
 cpu = subprocess.run(["sh", "-c", "grep -m1 'model name' /proc/cpuinfo | cut -d: -f2"], capture_output=True,
                      text=True).stdout.strip()
 print(f"Measured {subprocess.run(['date', '-u', '+%Y-%m-%d %H:%M UTC'], capture_output=True, text=True).stdout.strip()}"
@@ -144,11 +147,14 @@ for lab in [l for l in labels if l != "LAMMPS"]:
     for t in (1, 2):
         if (lab, t) in groups and ("LAMMPS", t) in groups:
             print(f"* {lab}, {t} thread(s) vs LAMMPS {t} rank(s): **{med(groups[('LAMMPS', t)]) / med(groups[(lab, t)]):.2f}x** "
-                  "the particle-steps per second (ratio of medians)")
+                  f"the particle-steps per second (ratio of medians; of the fastest runs "
+                  f"{fastest(groups[('LAMMPS', t)]) / fastest(groups[(lab, t)]):.2f}x)")
     if (lab, 1) in groups and (lab, 2) in groups:
-        print(f"* {lab} speed-up 1 -> 2 threads: {med(groups[(lab, 1)]) / med(groups[(lab, 2)]):.2f}x")
+        print(f"* {lab} speed-up 1 -> 2 threads: {med(groups[(lab, 1)]) / med(groups[(lab, 2)]):.2f}x "
+              f"(fastest runs: {fastest(groups[(lab, 1)]) / fastest(groups[(lab, 2)]):.2f}x)")
 if ("LAMMPS", 1) in groups and ("LAMMPS", 2) in groups:
-    print(f"* LAMMPS speed-up 1 -> 2 ranks: {med(groups[('LAMMPS', 1)]) / med(groups[('LAMMPS', 2)]):.2f}x")
+    print(f"* LAMMPS speed-up 1 -> 2 ranks: {med(groups[('LAMMPS', 1)]) / med(groups[('LAMMPS', 2)]):.2f}x "
+          f"(fastest runs: {fastest(groups[('LAMMPS', 1)]) / fastest(groups[('LAMMPS', 2)]):.2f}x)")
 ours = groups.get(("creepdem", 1))
 if ours:
     r = ours[0]
