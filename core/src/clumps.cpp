@@ -72,6 +72,10 @@ namespace {
 // Free rotation of a rigid body about its body axis k for time tau (one exactly solvable piece of the
 // free-rotor Hamiltonian T = sum_k L_k^2 / 2 I_k): the body turns by L_k / I_k tau about e_k, its
 // body-frame angular momentum turns the opposite way, and the world-frame momentum does not change.
+// Eigen's angle-axis takes libm's sincos twice a turn (~8% of a preparation on two threads). The force loop's
+// small-angle series instead made mortar_fill ~10% faster, but its packing took another path at round-off and
+// creep_validation's end strain moved by 3.4% (default, two threads, 2026-12-19): every study's published
+// numbers would have gone stale for that, so it was not done.
 void rotate_about_body_axis(int k, double tau, const Vec3& I, Quat& q, Vec3& Lb) {
   const double angle = Lb[k] / I[k] * tau;
   if (angle == 0) return;
