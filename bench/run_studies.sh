@@ -2,8 +2,8 @@
 # Wall times of the studies on this machine, as a Markdown section for bench/README.md: creep_validation
 # quasi-static at quick and default fidelity on 1 and 2 threads, explicit (mass-scaled) at quick on 1 thread (the
 # default fixed 0.5 s hold steps, and the converged settings: growing hold steps, dt_growth 3e-5, and a ramp of
-# 50,000 steps; one run, ~100 s) with their strain against the quasi-static curve, and pipelines/paper.yaml at
-# default with and without --jobs.
+# 50,000 steps; one run, ~100 s) and the same two at default fidelity on 2 threads (one run each, ~7 min), with
+# their strain against the quasi-static curve, and pipelines/paper.yaml at default with and without --jobs.
 # (creep_validation at full fidelity takes over an hour and is measured by hand: bench/README.md.)
 #
 # Usage: bench/run_studies.sh [--build DIR] [--reps R] [--no-paper]
@@ -71,15 +71,27 @@ converged="quick, explicit dt_growth 3e-5, ramp 50000 steps"
 reps_all=$reps reps=1
 row "$converged" 1 --fidelity quick --set stages.loading.integrator=dynamic --set stages.loading.dt_growth=3e-5 \
   --set stages.loading.dt=5s --set stages.loading.ramp_steps=50000
+# The same two at default fidelity, on 2 threads (compared with the 2-thread quasi-static run: the specimen
+# depends on the thread count).
+converged_default="default, explicit dt_growth 3e-5, ramp 50000 steps"
+row "default, explicit dt 0.5 s" 2 --set stages.loading.integrator=dynamic
+row "$converged_default" 2 --set stages.loading.integrator=dynamic --set stages.loading.dt_growth=3e-5 \
+  --set stages.loading.dt=5s --set stages.loading.ramp_steps=50000
 reps=$reps_all
 echo
-echo "(The converged explicit row: one run.) Explicit against quasi-static at quick fidelity, strain at the quasi-static"
-echo "sample times (\`bench/compare_curves.py\`; from 10 s = the end of the ramp):"
+echo "(The explicit rows: one run each.) Explicit against quasi-static at the same fidelity and thread count, strain at"
+echo "the quasi-static sample times (\`bench/compare_curves.py\`; from 10 s = the end of the ramp):"
 for explicit in "quick, explicit dt 0.5 s" "$converged"; do
   echo
   echo "$explicit:"
   echo
   python3 "$here/compare_curves.py" "$work/quick, quasi-static_1.csv" "$work/${explicit}_1.csv" 3 10 886 | sed 's/^/    /'
+done
+for explicit in "default, explicit dt 0.5 s" "$converged_default"; do
+  echo
+  echo "$explicit (2 threads):"
+  echo
+  python3 "$here/compare_curves.py" "$work/default, quasi-static_2.csv" "$work/${explicit}_2.csv" 3 10 886 | sed 's/^/    /'
 done
 if [ "$paper" = 1 ]; then
   echo

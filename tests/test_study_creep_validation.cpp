@@ -103,9 +103,10 @@ double worst_in_ramp(const creepdem::Curve& ref, const creepdem::Curve& other, d
 
 BOOST_AUTO_TEST_CASE(refined_first_ramp_step_gives_the_ramp_of_ten_times_finer_steps) {
   // The specimen holds its packing's contact forces, which the side walls carried until loading removes them: in
-  // the ramp's first second it springs back, then the platen's contacts close. The quasi-static step assumes a response linear over the step, so the default
-  // 20 ramp steps take the first one in pieces (ramp_refine 2: 1/4, 1/4, 1/2 of it); without them the strain
-  // stays ~1e-6 off over the whole ramp (measured: +8.6% at 2 s, +0.6% at 10 s against 200 steps).
+  // the ramp's first second it springs back, then the platen's contacts close. The quasi-static step assumes a
+  // response linear over the step, so the default 20 ramp steps take the first one in pieces (ramp_refine 2:
+  // 1/4, 1/4, 1/2 of it); without them the strain stays ~1e-6 off over the whole ramp (measured: +8.6% at 2 s,
+  // +0.6% at 10 s against 200 steps).
   const auto fine = quasi_static_ramp("fine", "--set stages.loading.ramp_steps=200");
   const auto refined = quasi_static_ramp("default", "");
   const auto plain = quasi_static_ramp("plain", "--set stages.loading.ramp_refine=0");

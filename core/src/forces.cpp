@@ -261,8 +261,7 @@ struct PairKernel {
   // Pass 4: a new contact gets its model and a fresh history; every tangent history is turned into the
   // current tangent plane and by the bodies' twist. The turning is done in three loops: the slots are copied
   // into the block's own arrays, turned in a loop without branches (which the compiler vectorises: the square
-  // root and division of four slots at once, where one slot after another waited ~40 cycles on them), and
-  // copied back.
+  // root and division of four slots at once, where one slot after another waited on them), and copied back.
   void histories(BlockGeometry& g) const {
     TangentTurns& t = g.turns;
     t.count = 0;
@@ -377,6 +376,8 @@ struct PairKernel {
 // twice, for the baseline instruction set and for AVX2/FMA (x86-64-v3), and the loader picks the one the CPU
 // runs (an ifunc): the default build stays portable and still gets three-operand and fused instructions
 // (14% fewer instructions, about 5% less time here). Builds that already target AVX2 (CREEPDEM_NATIVE) skip it.
+// `flatten` inlines every pass into each clone: a pass left out of line (the history pass was) is compiled for
+// the baseline only, and its vectorised loop then runs two lanes wide instead of four.
 #if defined(__x86_64__) && defined(__ELF__) && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && \
     !defined(__AVX2__)
 __attribute__((target_clones("arch=x86-64-v3", "default"), flatten))

@@ -18,9 +18,9 @@
 //     in the holds (step_tolerance, up to dt = 600 s by default), or fixed at dt with step_tolerance: 0.
 //     Ramps take ramp_steps steps (default 20), the first of them in ramp_refine + 1 pieces (default 3: 1/4,
 //     1/4, 1/2): the specimen springs back there (its packing's forces, held by the side walls until t = 0)
-//     and the platen's contacts close, and a plain first step
-//     left the strain of creep_validation (quick) 0.64% off that of 200 ramp steps to the end of the ramp
-//     (+8.6% at 1.5 s); refined, within 0.6% from 1.5 s on, for 6 more factorisations (bench/README.md).
+//     and the platen's contacts close, and a plain first step left the strain of creep_validation (quick)
+//     0.64% off that of 200 ramp steps to the end of the ramp (+8.6% at 1.5 s); refined, within 0.6% from
+//     1.5 s on, for 6 more factorisations (bench/README.md).
 //   dynamic: explicit steps with mass scaling, each phase's masses making its step `safety` x the critical step.
 //     Ramps use dt_ramp = ramp_time / ramp_steps (default: ~5 lowest periods of the specimen, so the load goes
 //     on quasi-statically), holds dt (default 0.5 s), the first settle_time (default ramp_time) of a hold still
@@ -387,8 +387,9 @@ struct Loading {
     const auto resumed = [&](int index) { return resuming && index == int(resume.phase); };
 
     // With refine_start (quasi-static ramps), the first step is taken in ramp_refine + 1 pieces, each twice as
-    // long as the one before: that is where the platen's contacts form and the specimen springs back
-    // from its packing's forces once the side walls are off, the one place in a ramp where the response is not linear over a step.
+    // long as the one before: that is where the platen's contacts form and the specimen springs back from its
+    // packing's forces once the side walls are off, the one place in a ramp where the response is not linear
+    // over a step.
     const int refine = quasi_static ? int(std::lround(ctx.number("ramp_refine"))) : 0;
     auto phase = [&](double duration, double dt, bool fine, double interval, bool in_hold, bool refine_start,
                      auto target_of) {
