@@ -229,6 +229,24 @@ BOOST_AUTO_TEST_CASE(dynamic_growing_steps_follow_the_quasi_static_curve_through
   check_burgers_shape(growing);
 }
 
+// The guard is the platen force imbalance (the specimen's net inertial force), not kinetic / stored energy: hold
+// steps growing ten times as fast (dt_growth 3e-3) leave the curve 1.8% off the quasi-static one with kinetic /
+// stored energy still under 1e-3 (4.4e-4 measured: the old guard was silent), while the top and bottom platen
+// forces differ by 6.4% of the load; the stage must warn. At 3e-4 (above) they differ by 3.8% and it does not.
+BOOST_AUTO_TEST_CASE(inertia_guard_is_the_platen_imbalance_not_the_kinetic_energy) {
+  const CreepRun growing({{"integrator", txt("dynamic")}, {"dt_growth", num(3e-3)}, {"dt", num(50.0)}});
+  const auto [worst, compared] = worst_strain_difference(quasi_static_run(), growing);
+  BOOST_TEST_MESSAGE("dt_growth 3e-3: worst relative difference "
+                     << worst << " over " << compared << " samples, KE/SE max "
+                     << result(growing.host, "kinetic_to_stored_energy_max") << ", platen imbalance max "
+                     << result(growing.host, "platen_force_imbalance_max"));
+  BOOST_TEST(worst > 0.01);
+  BOOST_TEST(result(growing.host, "kinetic_to_stored_energy_max") < 1e-3);
+  BOOST_TEST(result(growing.host, "platen_force_imbalance_max") > 0.05);
+  BOOST_TEST(result(growing.host, "inertia_warning") == 1.0);
+  BOOST_TEST(result(dynamic_run().host, "platen_force_imbalance_max") < 0.05);
+}
+
 BOOST_AUTO_TEST_CASE(recovery_after_unloading_follows_boltzmann_superposition) {
   const double hold = 900, recovery = 900, seating = 0.01 * kStress;
   const CreepRun r({{"duration", num(hold)}, {"recovery", num(recovery)}, {"dt", num(10.0)}});
@@ -267,11 +285,13 @@ BOOST_AUTO_TEST_CASE(inertia_guard_warns_when_steps_are_coarse_for_a_tall_block)
   test_stage::run(
       host, "loading",
       {{"integrator", txt("dynamic")}, {"dt", num(2.0)}, {"ramp_steps", num(500)}, {"duration", num(600.0)}});
-  BOOST_TEST_MESSAGE("tall block, 2 s steps: KE/SE max " << result(host, "kinetic_to_stored_energy_max"));
+  BOOST_TEST_MESSAGE("tall block, 2 s steps: KE/SE max " << result(host, "kinetic_to_stored_energy_max")
+                                                         << ", platen imbalance max "
+                                                         << result(host, "platen_force_imbalance_max"));
   BOOST_TEST(result(host, "kinetic_to_stored_energy_max") > 1e-3);
   BOOST_TEST(result(host, "inertia_warning") == 1.0);
   bool logged = false;
-  for (const auto& line : host.log_lines) logged = logged || line.find("kinetic/stored energy") != std::string::npos;
+  for (const auto& line : host.log_lines) logged = logged || line.find("platen forces differed") != std::string::npos;
   BOOST_TEST(logged);
 }
 
@@ -302,3 +322,4 @@ BOOST_AUTO_TEST_CASE(a_servo_that_cannot_hold_its_target_stops_the_run) {
     snapshot |= f.path().filename().string().rfind("snapshot_servo_fault_step", 0) == 0;
   BOOST_TEST(snapshot);
 }
+

@@ -29,11 +29,17 @@
 //     is a dead load (platen_control = dead_load: a small damped mass under the target force) or the engine's
 //     proportional servo with integral action (servo); see platen_dead_load.hpp for why the dead load is the
 //     default.
-//     Inertia guard: kinetic / stored energy sampled through the hold; its square root bounds the relative error
-//     of the fitted time constants (about twice it, on FCC blocks); above energy_ratio_warn the stage warns
-//     (inertia_warning = 1). The lowest period grows with the specimen's height (a bonded FCC block 14 diameters
-//     high: ~600 steps at safety 0.5): a 1000-sphere block 20 layers high is within 2% at dt = 0.5 s (KE/SE
-//     1.8e-3), 8% at 2 s (2e-2); a full 80 mm specimen of 1 mm spheres needs ~5x smaller steps for the same.
+//     Inertia guard: the largest difference between the top and bottom platen forces in the hold, over the
+//     load (platen_force_imbalance_max: the specimen's net inertial force, which a steady creep drift does not
+//     have); above imbalance_warn (default 0.05) the stage warns (inertia_warning = 1). Measured against the
+//     quasi-static curve (largest strain difference over the hold): 0.035 -> 0.31% (creep_validation default,
+//     dt_growth 3e-5), 0.038 -> 0.5% (bonded block, dt_growth 3e-4), 0.064 -> 1.8% (block, 3e-3), 0.22 -> 11%
+//     (block, 1e-2), 1.5 -> 71% (creep_validation quick, dt 0.5 s); bench/README.md. Kinetic / stored energy is
+//     reported and logged above energy_ratio_warn, but it was the guard until 2026-12-19 and cried wolf: with
+//     growing steps the masses grow with t^2 and so does the kinetic energy of the steady drift (0.083 in the
+//     default run within 0.31%), while it stayed under 1e-3 in the block run 1.8% off. The lowest period grows
+//     with the specimen's height (a bonded FCC block 14 diameters high: ~600 steps at safety 0.5); a full 80 mm
+//     specimen of 1 mm spheres needs ~5x smaller steps than the default one for the same accuracy.
 //
 // Checkpoints (quasi-static): after every sample the stage puts its position in the schedule and what it has
 // gathered on the blackboard (Resume, "loading_resume") and calls the host's safe point (api->checkpoint), where
@@ -172,8 +178,12 @@ struct Loading {
       creepdem::number_param("servo_integral", "1", 1.0, 0.0, 10.0, "dynamic, servo: integral gain / critical"),
       creepdem::number_param("servo_max_strain_step", "1", 1e-4, 1e-12, 1.0,
                              "dynamic: cap on platen travel per step / h0"),
+      creepdem::number_param("imbalance_warn", "1", 0.05, 0.0, 1e9,
+                             "dynamic: warn when the top and bottom platen forces differ by more than this "
+                             "fraction of the load in the hold (the specimen's net inertial force)"),
       creepdem::number_param("energy_ratio_warn", "1", 1e-3, 0.0, 1e9,
-                             "dynamic: warn above this kinetic/stored energy"),
+                             "dynamic: log a note above this kinetic/stored energy (not the guard: a steady creep "
+                             "drift has kinetic energy too)"),
       creepdem::number_param("area", "m^2", 0.0, 0.0, 1e6, "loaded area (0: lx ly from the blackboard 'box')"),
       creepdem::number_param("stress_fault_deviation", "1", 0.25, 1e-6, 1e9,
                              "stop when the platen stress in the hold is off its target by more than this fraction"),
@@ -556,16 +566,23 @@ struct Loading {
       ctx.set_result("kinetic_to_stored_energy_max", ratio_max);
       ctx.set_result("kinetic_to_stored_energy_mean", n_ratio ? ratio_sum / double(n_ratio) : 0.0);
       ctx.set_result("kinetic_to_stored_energy_end", ratio_last);
-      const bool warn = n_ratio > 0 && ratio_max > ctx.number("energy_ratio_warn");
+      const bool warn = hold > 0 && imbalance_max > ctx.number("imbalance_warn");
       ctx.set_result("inertia_warning", warn ? 1.0 : 0.0);
-      if (n_ratio == 0 && hold > 0) ctx.log("loading: warning: no stored energy reported; inertia not checked");
+      char msg[512];
       if (warn) {
-        char msg[256];
         std::snprintf(msg, sizeof msg,
-                      "loading: warning: kinetic/stored energy reached %.3g in the hold (> %.3g): the mass-scaled "
-                      "specimen lags the quasi-static response by ~%.1f%%; use a smaller dt or integrator: "
-                      "quasi_static",
-                      ratio_max, ctx.number("energy_ratio_warn"), 100 * std::sqrt(ratio_max));
+                      "loading: warning: the top and bottom platen forces differed by %.3g of the load in the hold "
+                      "(> imbalance_warn %.3g): the mass-scaled specimen's inertia is not negligible and its curve "
+                      "may be off the quasi-static one by several %% (kinetic/stored energy %.3g); use a smaller dt "
+                      "or dt_growth, or integrator: quasi_static",
+                      imbalance_max, ctx.number("imbalance_warn"), ratio_max);
+        ctx.log(msg);
+      } else if (n_ratio > 0 && ratio_max > ctx.number("energy_ratio_warn")) {
+        std::snprintf(msg, sizeof msg,
+                      "loading: note: kinetic/stored energy reached %.3g in the hold (> energy_ratio_warn %.3g); "
+                      "the platen forces stayed within %.3g of each other (imbalance_warn %.3g), so this is taken "
+                      "as the steady creep drift of mass-scaled particles, not inertia",
+                      ratio_max, ctx.number("energy_ratio_warn"), imbalance_max, ctx.number("imbalance_warn"));
         ctx.log(msg);
       }
     }
