@@ -573,7 +573,7 @@ struct Loading {
         std::snprintf(msg, sizeof msg,
                       "loading: warning: the top and bottom platen forces differed by %.3g of the load in the hold "
                       "(> imbalance_warn %.3g): the mass-scaled specimen's inertia is not negligible and its curve "
-                      "may be off the quasi-static one by several %% (kinetic/stored energy %.3g); use a smaller dt "
+                      "may be 1%% or more off the quasi-static one (kinetic/stored energy %.3g); use a smaller dt "
                       "or dt_growth, or integrator: quasi_static",
                       imbalance_max, ctx.number("imbalance_warn"), ratio_max);
         ctx.log(msg);
