@@ -566,7 +566,8 @@ struct Loading {
       ctx.set_result("kinetic_to_stored_energy_max", ratio_max);
       ctx.set_result("kinetic_to_stored_energy_mean", n_ratio ? ratio_sum / double(n_ratio) : 0.0);
       ctx.set_result("kinetic_to_stored_energy_end", ratio_last);
-      const bool warn = hold > 0 && imbalance_max > ctx.number("imbalance_warn");
+      const double imbalance_warn = ctx.number("imbalance_warn"), energy_warn = ctx.number("energy_ratio_warn");
+      const bool warn = hold > 0 && imbalance_max > imbalance_warn;
       ctx.set_result("inertia_warning", warn ? 1.0 : 0.0);
       char msg[512];
       if (warn) {
@@ -575,14 +576,14 @@ struct Loading {
                       "(> imbalance_warn %.3g): the mass-scaled specimen's inertia is not negligible and its curve "
                       "may be 1%% or more off the quasi-static one (kinetic/stored energy %.3g); use a smaller dt "
                       "or dt_growth, or integrator: quasi_static",
-                      imbalance_max, ctx.number("imbalance_warn"), ratio_max);
+                      imbalance_max, imbalance_warn, ratio_max);
         ctx.log(msg);
-      } else if (n_ratio > 0 && ratio_max > ctx.number("energy_ratio_warn")) {
+      } else if (n_ratio > 0 && ratio_max > energy_warn) {
         std::snprintf(msg, sizeof msg,
                       "loading: note: kinetic/stored energy reached %.3g in the hold (> energy_ratio_warn %.3g); "
                       "the platen forces stayed within %.3g of each other (imbalance_warn %.3g), so this is taken "
                       "as the steady creep drift of mass-scaled particles, not inertia",
-                      ratio_max, ctx.number("energy_ratio_warn"), imbalance_max, ctx.number("imbalance_warn"));
+                      ratio_max, energy_warn, imbalance_max, imbalance_warn);
         ctx.log(msg);
       }
     }
