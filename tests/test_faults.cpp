@@ -4,6 +4,7 @@
 #define BOOST_TEST_MODULE faults
 #include <boost/test/unit_test.hpp>
 #include <creepdem/errors.hpp>
+#include <creepdem/faults.hpp>
 #include <creepdem/stage_host.hpp>
 
 #include <cmath>
@@ -108,6 +109,31 @@ BOOST_AUTO_TEST_CASE(a_nan_in_the_state_is_caught) {
   BOOST_TEST(msg.find("step") != std::string::npos);
   BOOST_TEST(msg.find("fault_step") != std::string::npos);
   BOOST_TEST(host.world.step_count < 1050u);
+}
+
+// A jump that leaves the kinetic energy far below the stored energy is not a blow-up: a mass-scaled specimen
+// creeping almost at rest (8e-17 J) jumped 5e6-fold as a contact formed, still at ~1e-4 of its stored energy.
+// The monitor lets such a jump pass (under kinetic_stored_floor = 1e-3 of the stored energy) and still stops
+// one to the stored energy's order.
+BOOST_AUTO_TEST_CASE(a_jump_far_below_the_stored_energy_is_not_a_fault) {
+  StageHost host(registry(), 1, 40, outdir("quiet_jump"));
+  stable_pair_running(host);
+  creepdem::World& w = host.world;
+  const double stored = w.stored_energy();
+  BOOST_REQUIRE_GT(stored, 0.0);
+  const auto scale_kinetic = [&](double factor) {
+    for (auto& v : w.particles.vel) v *= std::sqrt(factor);
+  };
+  scale_kinetic(1e-14 * stored / w.kinetic_energy());  // nearly at rest
+  creepdem::FaultMonitor monitor;
+  BOOST_TEST(!monitor.check(w).has_value());
+  scale_kinetic(1e7);  // 1e7 times as much, 1e-7 of the stored energy
+  BOOST_TEST(w.kinetic_energy() == 1e-7 * stored, boost::test_tools::tolerance(1e-6));
+  BOOST_TEST(!monitor.check(w).has_value());
+  scale_kinetic(1e7);  // as much as the stored energy
+  const auto fault = monitor.check(w);
+  BOOST_REQUIRE(fault.has_value());
+  BOOST_TEST(fault->what.find("kinetic energy jumped") != std::string::npos);
 }
 
 // A kinetic energy that jumps by more than max_kinetic_jump between two checks (here a kick of 1e4 times the

@@ -40,7 +40,8 @@ std::optional<Fault> FaultMonitor::check(const World& w) {
   }
   const double ke = w.kinetic_energy();
   if (!std::isfinite(ke)) return Fault{fmt::format("kinetic energy is not finite at step {}", w.step_count), -1, -1};
-  if (last_kinetic_ > limits_.kinetic_floor && ke > limits_.max_kinetic_jump * last_kinetic_) {
+  if (last_kinetic_ > limits_.kinetic_floor && ke > limits_.max_kinetic_jump * last_kinetic_ &&
+      ke > limits_.kinetic_stored_floor * w.stored_energy()) {
     const double before = last_kinetic_;
     last_kinetic_ = ke;
     return Fault{fmt::format("kinetic energy jumped from {:.3g} J to {:.3g} J (x{:.3g}) by step {}: {}", before, ke,
