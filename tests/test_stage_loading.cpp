@@ -276,6 +276,49 @@ BOOST_AUTO_TEST_CASE(recovery_after_unloading_follows_boltzmann_superposition) {
   BOOST_TEST(result(r.host, "creep_recovered_fraction") > 0.5);
 }
 
+// A seated start (release_time): the block stands under the seating stress (here 20% of the load) for 10 s
+// before the ramp from there to the load, and the strain is measured from the seated height. By Boltzmann
+// superposition of the Burger's body fitted to the unseated run, the seating strain (release_strain) is that of
+// a seating step held 10 s, and seated strain + seating strain is the strain of the whole history at every
+// sample of the hold. Not resetting the zero would put the curve 20% off; not applying the seating stress would
+// leave release_strain at zero. postprocess' fit of the seated run is the unseated run's.
+BOOST_AUTO_TEST_CASE(a_seated_start_measures_the_strain_from_the_seated_height) {
+  const double release = 10, seating = 0.2 * kStress;
+  const CreepRun seated({{"dt", num(10.0)}, {"release_time", num(release)}, {"seating_fraction", num(0.2)}});
+  const auto& fit = quasi_static_run().host;
+  const double E1 = result(fit, "burgers_fit_E1_pa"), E2 = result(fit, "burgers_fit_E2_pa");
+  const double eta1 = result(fit, "burgers_fit_eta1_pa_s"), eta2 = result(fit, "burgers_fit_eta2_pa_s");
+  // Time from the start of the release; its first step (dt_ramp / 4 = 0.125 s) puts the seating stress on.
+  const std::vector<Ramp> history{{0, 0.125, seating / 0.125},
+                                  {release, release + kRamp, (kStress - seating) / kRamp}};
+  const double seating_strain = boltzmann_strain(E1, E2, eta1, eta2, history, release);
+  const auto& t = seated.host.arrays.at("creep_time_s");
+  const auto& e = seated.host.arrays.at("creep_strain");
+  const auto& s = seated.host.arrays.at("creep_stress_pa");
+  BOOST_TEST(t.front() == 0.0);
+  BOOST_TEST(e.front() == 0.0);
+  BOOST_TEST(s.front() == seating, boost::test_tools::tolerance(0.02));
+  BOOST_TEST(result(seated.host, "release_strain") == seating_strain, boost::test_tools::tolerance(0.03));
+  double worst = 0;
+  size_t compared = 0;
+  for (size_t k = 0; k < t.size(); ++k)
+    if (t[k] > kRamp + 1e-9) {
+      const double whole = boltzmann_strain(E1, E2, eta1, eta2, history, release + t[k]);
+      worst = std::max(worst, std::abs(e[k] + result(seated.host, "release_strain") - whole) / whole);
+      ++compared;
+    }
+  BOOST_TEST_MESSAGE("seated start: release strain " << result(seated.host, "release_strain") << " (Boltzmann "
+                                                     << seating_strain << "), " << compared
+                                                     << " hold samples, worst relative difference " << worst);
+  BOOST_TEST(compared >= 150u);
+  BOOST_TEST(worst < 0.01);
+  BOOST_TEST(result(seated.host, "servo_max_rel_deviation_hold") < 0.02);
+  // postprocess fits the whole strain (the seating's added back): the unseated run's Burger's body. Fitting the
+  // zeroed curve instead would make E1 a quarter stiffer.
+  for (const char* key : {"burgers_fit_E1_pa", "burgers_fit_E2_pa", "burgers_fit_eta1_pa_s", "burgers_fit_eta2_pa_s"})
+    BOOST_TEST(result(seated.host, key) == result(fit, key), boost::test_tools::tolerance(0.02));
+}
+
 BOOST_AUTO_TEST_CASE(inertia_guard_warns_when_steps_are_coarse_for_a_tall_block) {
   // 5 x 5 x 10 cells (1000 spheres, 20 layers): its lowest period at 2 s steps is several hundred seconds, so
   // the mass-scaled response lags the quasi-static one and the guard must say so.

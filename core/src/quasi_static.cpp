@@ -710,7 +710,9 @@ QuasiStaticStats QuasiStaticSolver::advance(double dt, const std::vector<WallLoa
     // next step's K (seen: the quick specimen factorised 65 times in its 65 steps without safe points; 32
     // times with this tie and solve's changed-body blocks; twice given 300 iterations). Its end strain moved
     // by -0.15%, the same for ties of 1e-6 and 1e-4: what changed is that free spins no longer swing up to
-    // the step cap, not a stiffness.
+    // the step cap, not a stiffness. Weaker ties move the start of the ramp, where the specimen springs back
+    // under almost no load and loose clumps under the platen set its height (1e-7: 2.6% at 10 s, 0.67% at 3 h;
+    // bench/README.md "Why the ramp's start has no unique answer"): the tie picks one of many near-equilibria.
     double mean_t = 0, mean_r = 0;
     int cnt_t = 0, cnt_r = 0;
     for (int d = 0; d < 6 * nb; ++d) {

@@ -10,7 +10,9 @@
 // kinetic_energy_left_in_clumps_j).
 // Schedule (time from the start of loading): a linear ramp 0 -> stress over ramp_time, the hold at stress for
 // `duration`; with recovery > 0, an unloading ramp (ramp_time) down to a seating stress (seating_fraction x
-// stress, so the platen stays on the specimen) held for `recovery`.
+// stress, so the platen stays on the specimen) held for `recovery`. With release_time > 0 (a seated start) the
+// specimen first stands unconfined under the seating stress for that long, the ramp goes from the seating stress
+// to the load, and strain and time are measured from the end of the release (see the release below).
 //
 // Time integration (`integrator`, steppers.hpp):
 //   quasi_static (default): static equilibrium at the end of every step (the engine's quasi_static_step, the top
@@ -52,7 +54,8 @@
 // param) and the HDF5 series (ctx record), and on the blackboard for postprocess ("creep_curve"):
 //   "creep_time_s", "creep_strain", "creep_stress_pa": the samples;
 //   "creep_schedule" = [stress_pa, ramp_time_s, hold_s, unload_ramp_s, recovery_s, h0_m, area_m2,
-//                       temperature_c, seating_stress_pa].
+//                       temperature_c, seating_stress_pa (with recovery), start_stress_pa and its strain from the
+//                       packed height (seated start; else 0, 0)].
 // Results: the platen stress deviation over the hold (max and rms |sigma - target| / target over every step),
 // top/bottom platen force imbalance, time steps, mass scale factors and energy ratios (dynamic) or solver
 // statistics (quasi-static), the final strain.
@@ -149,7 +152,11 @@ struct Loading {
       creepdem::number_param("ramp_time", "s", 10.0, 1e-9, 1e7, "time to reach the stress (linear ramp)"),
       creepdem::number_param("duration", "s", 10800.0, 0.0, 1e9, "hold time at the stress (3 h)"),
       creepdem::number_param("recovery", "s", 0.0, 0.0, 1e9, "recovery time after unloading (0: no unloading)"),
-      creepdem::number_param("seating_fraction", "1", 0.01, 1e-6, 0.5, "seating stress during recovery / stress"),
+      creepdem::number_param("seating_fraction", "1", 0.01, 1e-6, 0.5,
+                             "seating stress during the release and the recovery / stress"),
+      creepdem::number_param("release_time", "s", 0.0, 0.0, 1e9,
+                             "time the specimen stands unconfined under the seating stress before the ramp, "
+                             "the strain zeroed at its end (0: none, the ramp starts as the side walls come off)"),
       creepdem::text_param("integrator", "quasi_static", "quasi_static or dynamic (explicit, mass-scaled)"),
       creepdem::number_param("dt", "s", 0.0, 0.0, 1e5,
                              "step of the hold and recovery; the largest step when adaptive (0: 600 s adaptive "
@@ -311,6 +318,52 @@ struct Loading {
       throw StageError("loading: dt_growth is for integrator: dynamic (the quasi-static steps adapt by "
                        "step_tolerance)");
     double dt_grown = 0;  // the largest growing step taken
+
+    // Release (release_time > 0, a seated start): the specimen stands unconfined under the seating stress for
+    // release_time before the ramp, which then goes from the seating stress to the load; the strain and the test's
+    // clock start at its end, as a laboratory specimen's gauges are zeroed once it is seated. Why: without it the
+    // side walls come off at t = 0 and the specimen springs back from its packing's forces while the platen
+    // carries almost nothing, and at that load its height is set by loose clumps under the platen, whose
+    // quasi-static position is not unique. Measured on creep_validation (quick, released under 1% of the load):
+    // springback -2.3e-5 with the quasi-static solver's spin tie of 1e-4 (the default), -7.5e-5 with 1e-7,
+    // -2.7e-4 with none, -5.7e-5 explicit; without a release, ties of 1e-4 and 1e-7 give curves 2.6% apart at
+    // 10 s and 0.67% at 3 h. Seated under 20% of the load, the two ties agree within 0.53% at every sample, and
+    // the converged explicit curve is within 1.3% of the quasi-static one from 1 s on (2.3% at 0.25 s; the
+    // seated state, too, depends a little on the path; bench/README.md). Quasi-static steps from dt_ramp / 4,
+    // doubling (after the springback only the Burger's elements move); explicit steps of dt_ramp at the ramp's
+    // masses.
+    const double release = ctx.number("release_time");
+    const double ramp_from = release > 0 ? seating : 0.0;
+    double seating_strain = 0;  // of a seated start, from the packed height (a resumed run finds it saved)
+    if (resuming && ctx.has_array("loading_seating_strain") && !ctx.array("loading_seating_strain").empty())
+      seating_strain = ctx.array("loading_seating_strain")[0];
+    if (release > 0 && !resuming) {
+      double done = 0, dt = quasi_static ? 0.25 * dt_ramp : dt_ramp;
+      uint64_t steps = 0;
+      while (done < release * (1 - 1e-12)) {
+        double step = std::min(dt, release - done);
+        if (release - done - step < 0.25 * step) step = release - done;  // no sliver of a last step
+        stepper->begin_phase(step, true);
+        stepper->step(seating, seating);
+        done += step, ++steps;
+        if (quasi_static) dt *= 2;
+      }
+      ctx.check(api->get_wall(h, pl.top, &top), "get_wall");
+      ctx.check(api->get_wall(h, pl.bottom, &bottom), "get_wall");
+      const double h_released = platen_gap(top, bottom);
+      seating_strain = (pl.h0 - h_released) / pl.h0;
+      ctx.set_array("loading_seating_strain", {seating_strain});  // for a resumed run
+      ctx.set_result("release_strain", seating_strain);
+      ctx.set_result("release_steps", double(steps));
+      char msg[200];
+      std::snprintf(msg, sizeof msg,
+                    "loading: released for %.4g s under %.4g MPa (%llu steps): strain %.4g from the packed height; "
+                    "the test's strain is measured from here",
+                    release, seating * 1e-6, static_cast<unsigned long long>(steps), seating_strain);
+      ctx.log(msg);
+      pl.h0 = h_released;
+      stepper->set_reference_height(pl.h0);
+    }
 
     // Sampling.
     const double t_start = resuming ? resume.t_start : api->time(h);
@@ -514,9 +567,9 @@ struct Loading {
     // run's vibration after the side walls come off at t = 0, bench/README.md).
     const double ramp_out_dt =
         ctx.number("ramp_output_interval") > 0 ? ctx.number("ramp_output_interval") : ramp_time / 20;
-    if (!resuming) sample(0.0, false);
+    if (!resuming) sample(ramp_from, false);
     phase(ramp_time, dt_ramp, true, ramp_out_dt, false, true,
-          [&](double t) { return stress * std::min(1.0, t / ramp_time); });
+          [&](double t) { return ramp_from + (stress - ramp_from) * std::min(1.0, t / ramp_time); });
     // Dynamic: the first part of the hold at the ramp's step, so the ramp's elastic motion dies out (several
     // lowest periods) before the masses grow by (dt / dt_ramp)^2.
     // Growing steps need none: their masses grow a few % at a time.
@@ -542,7 +595,7 @@ struct Loading {
     ctx.set_array("creep_strain", eps);
     ctx.set_array("creep_stress_pa", sig);
     ctx.set_array("creep_schedule", {stress, ramp_time, hold, recovery > 0 ? ramp_time : 0.0, recovery, pl.h0, pl.area,
-                                     temperature, recovery > 0 ? seating : 0.0});
+                                     temperature, recovery > 0 ? seating : 0.0, ramp_from, seating_strain});
     ctx.set_result_text("loading_integrator", integrator);
     ctx.set_result("loading_stress_pa", stress);
     ctx.set_result("loading_area_m2", pl.area);

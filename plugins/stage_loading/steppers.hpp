@@ -49,6 +49,8 @@ class Stepper {
   // What a checkpoint inside the stage must keep of the stepper (its statistics); a stepper with state the
   // host cannot restore (the dynamic one: platen motion, servo integral, scaled masses) is not resumable.
   virtual bool resumable() const { return false; }
+  // The platen gap the strain is measured from, once a release (release_time) has moved it.
+  virtual void set_reference_height(double h0) = 0;
   virtual std::vector<double> save() const { return {}; }
   virtual void restore(const std::vector<double>&) {}
 };
@@ -79,6 +81,7 @@ class QuasiStatic final : public Stepper {
     ctx.set_result("inertia_warning", 0.0);
   }
   bool needs_settling() const override { return false; }
+  void set_reference_height(double h0) override { p_.h0 = h0; }
   bool resumable() const override { return true; }
   std::vector<double> save() const override {
     return {cg_total_, cg_max_, residual_max_, released_, double(steps_)};
@@ -164,6 +167,7 @@ class Dynamic final : public Stepper {
     ctx.set_result("loading_steps", double(steps_));
   }
   bool needs_settling() const override { return true; }
+  void set_reference_height(double h0) override { p_.h0 = h0; }
 
  private:
   void set_mass_factor(double f) {

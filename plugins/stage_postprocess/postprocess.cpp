@@ -16,7 +16,8 @@
 //                  t_iso = t_r/2 + tau ln(sigma/E2 / (tau sigma/eta1 stage_tolerance)) (hold end if not reached,
 //                  with isokinetic_stage_reached = 0). The accelerated (tertiary) stage is not modelled (no damage),
 //                  as in the paper's simulations.
-//   compliance     J(t) = eps(t) / sigma in 1/MPa (sigma the target stress), written with the strain and the fit
+//   compliance     J(t) = eps(t) / sigma in 1/MPa (sigma the target stress; after a seated start, loading's
+//                  release_time, eps + the seating's strain), written with the strain and the fit
 //                  to `compliance_file` in the run folder (curves.csv rows have no compliance column).
 //   recovery       with a recovery period: recovered fraction = (eps_end_hold - eps_end) / eps_end_hold.
 // The paper's numbers (0.6 MPa, 40 C): initial ~3.67e-6 1/s, isokinetic ~1.37e-7 1/s.
@@ -55,6 +56,19 @@ struct Postprocess {
     const auto sched = ctx.array("creep_schedule");
     if (t.size() != eps.size() || sched.size() < 9) throw StageError("postprocess: malformed 'creep_curve' arrays");
     const double sigma = sched[0], t_r = sched[1], hold = sched[2], recovery = sched[4];
+    // A seated start (loading's release_time) zeroes the strain under the seating stress. The material's
+    // compliance needs the whole strain, so the fit and the compliance add back the seating's (seating_strain,
+    // from the packed height) and treat the load as one step at t_r / 2, as they treat the ramp: the seating
+    // went on release_time + t_r / 2 earlier, an error of order seating / stress x that time / tau (0.1% on
+    // test_stage_loading's block; its test checks the fit against the unseated run's).
+    const double seating_strain = sched.size() > 10 && sched[9] > 0 ? sched[10] : 0.0;
+    if (sched.size() > 10 && sched[9] > 0) {
+      char msg[200];
+      std::snprintf(msg, sizeof msg,
+                    "postprocess: seated start at %.4g MPa: fit and compliance add back its strain %.4g", sched[9] * 1e-6,
+                    seating_strain);
+      ctx.log(msg);
+    }
     const double t_end = t_r + hold;
     const double sigma_mpa = sigma * 1e-6;
 
@@ -64,8 +78,10 @@ struct Postprocess {
       if (t[k] >= t_r - 1e-9 && t[k] <= t_end + 1e-9) th.push_back(t[k]), eh.push_back(eps[k]);
     if (th.size() < 5) throw StageError("postprocess: fewer than 5 samples in the hold; lower output_interval");
     for (double x : th) tfit.push_back(x - 0.5 * t_r);
+    std::vector<double> eh_whole = eh;  // from the packed height
+    for (double& e : eh_whole) e += seating_strain;
     const double span = tfit.back();
-    const auto fit = creepdem::fit::burgers(tfit, eh, std::max(span * 1e-4, 1e-9), span * 1e3);
+    const auto fit = creepdem::fit::burgers(tfit, eh_whole, std::max(span * 1e-4, 1e-9), span * 1e3);
     if (!fit.ok) throw StageError("postprocess: the Burger's fit failed");
 
     const auto initial = creepdem::fit::line(th, eh, t_r, t_r + ctx.number("initial_window"));
@@ -86,7 +102,7 @@ struct Postprocess {
       }
 
     ctx.set_result("creep_strain_end_of_hold", eh.back());
-    ctx.set_result("creep_compliance_end_of_hold_per_mpa", eh.back() / sigma_mpa);
+    ctx.set_result("creep_compliance_end_of_hold_per_mpa", eh_whole.back() / sigma_mpa);
     ctx.set_result("creep_rate_initial_per_s", initial.n >= 2 ? initial.slope : fit.rate(0.5 * t_r));
     ctx.set_result("creep_rate_initial_samples", double(initial.n));
     ctx.set_result("creep_rate_initial_fit_per_s", fit.rate(0.0));
@@ -122,9 +138,9 @@ struct Postprocess {
       for (size_t k = 0; k < t.size(); ++k) {
         const double tf = t[k] - 0.5 * t_r;
         const bool in_hold = t[k] >= t_r - 1e-9 && t[k] <= t_end + 1e-9;
-        std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,", t[k], eps[k], eps[k] / sigma_mpa);
+        std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,", t[k], eps[k], (eps[k] + seating_strain) / sigma_mpa);
         out << line;
-        if (in_hold) std::snprintf(line, sizeof line, "%.9g", fit.strain(tf)), out << line;
+        if (in_hold) std::snprintf(line, sizeof line, "%.9g", fit.strain(tf) - seating_strain), out << line;
         out << '\n';
       }
     }
