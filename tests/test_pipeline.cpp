@@ -107,6 +107,22 @@ BOOST_AUTO_TEST_CASE(wrong_type_out_of_range_and_unit_mismatch) {
   BOOST_TEST(contains(e, "got a list"));
 }
 
+// settings.quasi_static_spin_tie (the quasi-static solver's tie on rotations, for studies of its effect): unset by
+// default, read from the file or --set, written to resolved.yaml, refused outside [0, 1] or when not a number.
+BOOST_AUTO_TEST_CASE(quasi_static_spin_tie_setting) {
+  const fs::path good = write("good.yaml", kGood);
+  BOOST_TEST(!load_pipeline(good, registry()).quasi_static_spin_tie.has_value());
+  const Pipeline p = load_pipeline(good, registry(), {{"settings.quasi_static_spin_tie", "1e-7"}});
+  BOOST_REQUIRE(p.quasi_static_spin_tie.has_value());
+  BOOST_TEST(*p.quasi_static_spin_tie == 1e-7);
+  BOOST_TEST(contains(resolved_yaml(p), "quasi_static_spin_tie: 1e-07"));
+  std::string e = error_of("name: x\nsettings: {quasi_static_spin_tie: 2}\nstages: []\n");
+  BOOST_TEST(contains(e, "bad.yaml:2"));
+  BOOST_TEST(contains(e, "settings.quasi_static_spin_tie = '2' must be a number within [0, 1]"));
+  e = error_of(kGood, {{"settings.quasi_static_spin_tie", "weak"}});
+  BOOST_TEST(contains(e, "'weak' must be a number"));
+}
+
 BOOST_AUTO_TEST_CASE(chain_check_refuses_missing_input) {
   const std::string e = error_of("name: x\nstages:\n  - plugin: fixture_sink\n  - plugin: fixture_source\n");
   BOOST_TEST(contains(e, "bad.yaml:3"));

@@ -17,7 +17,7 @@ namespace {
 
 const std::vector<std::string> kTopKeys = {"name", "description", "settings", "fidelity", "stages",
                                            "sweep", "studies", "report", "discrepancy"};
-const std::vector<std::string> kSettingsKeys = {"seed", "temperature_c", "fidelity"};
+const std::vector<std::string> kSettingsKeys = {"seed", "temperature_c", "fidelity", "quasi_static_spin_tie"};
 const std::vector<std::string> kFidelities = {"quick", "default", "full"};
 
 std::string at(const fs::path& file, const YAML::Node& n) {
@@ -285,6 +285,18 @@ Pipeline load_pipeline_checked(const fs::path& file, const PluginRegistry& regis
     if (!std::isfinite(p.temperature_c) || p.temperature_c < -100 || p.temperature_c > 300)
       throw Error(fmt::format("{}: settings.temperature_c = {} must be a finite temperature in C within [-100, 300]",
                               at(file, s["temperature_c"]), p.temperature_c));
+    if (YAML::Node tie = s["quasi_static_spin_tie"]) {
+      double v = NAN;
+      try {
+        v = tie.as<double>();
+      } catch (const YAML::Exception&) {
+      }
+      if (!(v >= 0 && v <= 1))
+        throw Error(fmt::format("{}: settings.quasi_static_spin_tie = '{}' must be a number within [0, 1] (a fraction "
+                                "of each rotation's own stiffness; the solver's default is 1e-4)",
+                                at(file, tie), scalar_text(tie)));
+      p.quasi_static_spin_tie = v;
+    }
   }
   p.fidelity = fidelity;
 
@@ -475,6 +487,8 @@ void emit_settings(YAML::Emitter& e, const Pipeline& p) {
   e << YAML::Key << "seed" << YAML::Value << p.seed;
   e << YAML::Key << "temperature_c" << YAML::Value << p.temperature_c;
   e << YAML::Key << "fidelity" << YAML::Value << p.fidelity;
+  if (p.quasi_static_spin_tie)
+    e << YAML::Key << "quasi_static_spin_tie" << YAML::Value << fmt::format("{}", *p.quasi_static_spin_tie);
   e << YAML::EndMap;
 }
 }  // namespace

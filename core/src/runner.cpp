@@ -129,6 +129,7 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
   const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
   omp_set_num_threads(threads);
   StageHost host(registry, p.seed, p.temperature_c, out);
+  if (p.quasi_static_spin_tie) host.quasi_static_options.spin_regularisation = *p.quasi_static_spin_tie;
   host.interrupt_flag = &g_interrupt;
   std::string log_text;
   auto log = [&](const std::string& line) {

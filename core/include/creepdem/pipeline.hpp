@@ -5,6 +5,8 @@
 //   name: creep_validation
 //   description: ...
 //   settings: {seed: 1, temperature_c: 40, fidelity: default}
+//                                     # also quasi_static_spin_tie: the quasi-static solver's tie on rotations
+//                                     # (QuasiStaticOptions::spin_regularisation; for studies of its effect)
 //   fidelity:                         # optional overrides per fidelity level, as key paths
 //     quick: {stages.mortar_fill.diameter: 4 mm}
 //   stages:
@@ -23,6 +25,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -61,6 +64,7 @@ struct Pipeline {
   uint64_t seed = 1;
   double temperature_c = 40.0;
   std::string fidelity = "default";
+  std::optional<double> quasi_static_spin_tie;  // settings.quasi_static_spin_tie; unset: the solver's default
   std::vector<StageSpec> stages;
   std::vector<SweepAxis> sweep;
   std::vector<std::string> studies;  // a pipeline of pipelines (paper.yaml): other files, relative to this one
