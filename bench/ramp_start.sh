@@ -17,11 +17,7 @@ while [ $# -gt 0 ]; do
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
-cli="$build/bin/creepdem"
-[ -x "$cli" ] || { echo "no creepdem in '$build'; pass --build DIR" >&2; exit 2; }
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$root"  # the pipelines name their datasets relative to the project
+source "$here/setup_run.sh"
 
 run() {  # out tie extra-args...
   local out=$1 tie=$2; shift 2

@@ -25,11 +25,7 @@ while [ $# -gt 0 ]; do
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
-cli="$build/bin/creepdem"
-[ -x "$cli" ] || { echo "no creepdem in '$build'; pass --build DIR" >&2; exit 2; }
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$root"  # the pipelines name their datasets relative to the project
+source "$here/setup_run.sh"
 
 stage_s() { sed -n "s/.*stage $2 done in \([0-9.]*\) s.*/\1/p" "$1/log.txt"; }
 total_s() { sed -n 's/.*\] done in \([0-9.]*\) s$/\1/p' "$1/log.txt"; }
