@@ -280,7 +280,7 @@ BOOST_AUTO_TEST_CASE(recovery_after_unloading_follows_boltzmann_superposition) {
 // before the ramp from there to the load, and the strain is measured from the seated height. By Boltzmann
 // superposition of the Burger's body fitted to the unseated run, the seating strain (release_strain) is that of
 // a seating step held 10 s, and seated strain + seating strain is the strain of the whole history at every
-// sample of the hold. Not resetting the zero would put the curve 20% off; not applying the seating stress would
+// sample of the hold. Not resetting the zero would put the curve about 20% off; not applying the seating stress would
 // leave release_strain at zero. postprocess' fit of the seated run is the unseated run's.
 BOOST_AUTO_TEST_CASE(a_seated_start_measures_the_strain_from_the_seated_height) {
   const double release = 10, seating = 0.2 * kStress;

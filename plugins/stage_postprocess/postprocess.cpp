@@ -59,14 +59,14 @@ struct Postprocess {
     // A seated start (loading's release_time) zeroes the strain under the seating stress. The material's
     // compliance needs the whole strain, so the fit and the compliance add back the seating's (seating_strain,
     // from the packed height) and treat the load as one step at t_r / 2, as they treat the ramp: the seating
-    // went on release_time + t_r / 2 earlier, an error of order seating / stress x that time / tau (0.1% on
-    // test_stage_loading's block; its test checks the fit against the unseated run's).
+    // went on release_time + t_r / 2 earlier, an error of order seating / stress x that time / tau (on
+    // test_stage_loading's block, seated at 20% for 10 s, the fit is within 0.5% of the unseated run's).
     const double seating_strain = sched.size() > 10 && sched[9] > 0 ? sched[10] : 0.0;
     if (sched.size() > 10 && sched[9] > 0) {
       char msg[200];
       std::snprintf(msg, sizeof msg,
-                    "postprocess: seated start at %.4g MPa: fit and compliance add back its strain %.4g", sched[9] * 1e-6,
-                    seating_strain);
+                    "postprocess: seated start at %.4g MPa: fit and compliance add back its strain %.4g",
+                    sched[9] * 1e-6, seating_strain);
       ctx.log(msg);
     }
     const double t_end = t_r + hold;
