@@ -155,34 +155,53 @@ int conjugate_gradients(const Matrix& K, const Eigen::VectorXd& f, Eigen::Vector
 // K from triplets_. Sorting a million triplets into a sparse matrix (Eigen's setFromTriplets) was a sixth of
 // the default creep_validation's loading stage, and most steps and active-set passes list the same rows and
 // columns as the last one (released contacts stay in K with zero weight). Such a list is added up through the
-// map the last sort left: each triplet's place in K's values, the first of an entry setting it and the others
-// adding to it in list order, as setFromTriplets sums duplicates, so K is the same to the bit.
+// map the last sort left: for each of K's entries, the triplets that make it, in list order. Each entry is the
+// first of them plus the others in that order, as setFromTriplets sums duplicates, so K is the same to the bit
+// whatever the thread count; the entries are summed in parallel (the serial scatter through the list was an
+// eighth of the loading stage: a million random read-modify-writes per assembly).
 const Eigen::SparseMatrix<double>& QuasiStaticSolver::assemble(Eigen::Index n) {
   const auto& trip = triplets_;
-  const size_t m = trip.size();
-  bool same = assembled_.rows() == n && assembly_rows_.size() == m;
-  for (size_t t = 0; same && t < m; ++t) same = trip[t].row() == assembly_rows_[t] && trip[t].col() == assembly_cols_[t];
+  const int64_t m = int64_t(trip.size());
+  bool same = assembled_.rows() == n && int64_t(assembly_rows_.size()) == m;
+  if (same) {
+#pragma omp parallel for schedule(static) reduction(&& : same)
+    for (int64_t t = 0; t < m; ++t) {
+      const size_t k = size_t(t);
+      same = same && trip[k].row() == assembly_rows_[k] && trip[k].col() == assembly_cols_[k];
+    }
+  }
   if (same) {
     double* value = assembled_.valuePtr();
-    for (size_t t = 0; t < m; ++t) {
-      double& v = value[assembly_slot_[t]];
-      v = assembly_first_[t] ? trip[t].value() : v + trip[t].value();
+    const int64_t nnz = assembled_.nonZeros();
+#pragma omp parallel for schedule(static)
+    for (int64_t e = 0; e < nnz; ++e) {
+      const int32_t* t = entry_triplets_.data() + entry_start_[size_t(e)];
+      const int32_t* end = entry_triplets_.data() + entry_start_[size_t(e) + 1];
+      double v = trip[size_t(*t)].value();
+      for (++t; t < end; ++t) v = v + trip[size_t(*t)].value();
+      value[e] = v;
     }
     return assembled_;
   }
   assembled_.resize(n, n);
   assembled_.setFromTriplets(trip.begin(), trip.end());
-  assembly_rows_.resize(m), assembly_cols_.resize(m), assembly_slot_.resize(m), assembly_first_.resize(m);
-  std::vector<uint8_t> seen(size_t(assembled_.nonZeros()), 0);
+  assembly_rows_.resize(size_t(m)), assembly_cols_.resize(size_t(m));
+  const size_t nnz = size_t(assembled_.nonZeros());
+  std::vector<int32_t> slot(static_cast<size_t>(m));
+  entry_start_.assign(nnz + 1, 0);
   const int* outer = assembled_.outerIndexPtr();
   const int* inner = assembled_.innerIndexPtr();
-  for (size_t t = 0; t < m; ++t) {
+  for (size_t t = 0; t < size_t(m); ++t) {
     const int r = trip[t].row(), c = trip[t].col();
-    const int slot = int(std::lower_bound(inner + outer[c], inner + outer[c + 1], r) - inner);
-    assembly_rows_[t] = r, assembly_cols_[t] = c, assembly_slot_[t] = slot;
-    assembly_first_[t] = !seen[size_t(slot)];
-    seen[size_t(slot)] = 1;
+    slot[t] = int32_t(std::lower_bound(inner + outer[c], inner + outer[c + 1], r) - inner);
+    assembly_rows_[t] = r, assembly_cols_[t] = c;
+    ++entry_start_[size_t(slot[t]) + 1];
   }
+  for (size_t e = 0; e < nnz; ++e) entry_start_[e + 1] += entry_start_[e];
+  // Each entry's triplets in list order (a stable counting sort by entry).
+  entry_triplets_.resize(size_t(m));
+  std::vector<int32_t> next(entry_start_.begin(), entry_start_.end() - 1);
+  for (size_t t = 0; t < size_t(m); ++t) entry_triplets_[size_t(next[size_t(slot[t])]++)] = int32_t(t);
   return assembled_;
 }
 

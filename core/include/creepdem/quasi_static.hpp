@@ -171,8 +171,9 @@ class QuasiStaticSolver {
   // of that one (no contact gained or lost since): see assemble.
   const Eigen::SparseMatrix<double>& assemble(Eigen::Index n);
   Eigen::SparseMatrix<double> assembled_;
-  std::vector<int32_t> assembly_rows_, assembly_cols_, assembly_slot_;  // per triplet: row, column, place in K
-  std::vector<uint8_t> assembly_first_;  // 1: the triplet is its entry's first (sets it), 0: it adds
+  std::vector<int32_t> assembly_rows_, assembly_cols_;  // per triplet of the last sorted assembly: row, column
+  // Per entry of K (in its value order): its triplets, entry_triplets_[entry_start_[e] .. entry_start_[e + 1]).
+  std::vector<int32_t> entry_start_, entry_triplets_;
   std::vector<std::unique_ptr<World>> snapshots_;  // states before a step, one per halving depth (see step_within)
   double last_dt_ = 1;
 };
