@@ -2,7 +2,7 @@
 // loading, postprocess) is run once uninterrupted, then killed (SIGKILL, SIGTERM) at random moments (two of them
 // inside the loading stage, which checkpoints at its safe points: here every sample) and continued with --resume until it
 // finishes; curves.csv and every result in summary.json (timings aside) must be identical to the uninterrupted
-// run.
+// run. The same for a seated start (loading's release_time), killed inside its loading stage.
 #define BOOST_TEST_MODULE resume
 #include <boost/test/unit_test.hpp>
 #include <nlohmann/json.hpp>
@@ -34,9 +34,10 @@ const std::string kPipeline = std::string("name: resume_small\nsettings: {seed: 
 )";
 
 // Starts `creepdem run` with `extra` arguments; returns the child's pid.
-pid_t start(const fs::path& out, bool resume, bool checkpoint_every_safe_point = true) {
+pid_t start(const fs::path& out, bool resume, bool checkpoint_every_safe_point = true,
+            const fs::path& pipeline_file = kDir / "p.yaml") {
   const std::string exe = CREEPDEM_BINARY_DIR "/bin/creepdem";
-  const std::string pipeline = (kDir / "p.yaml").string(), out_s = out.string();
+  const std::string pipeline = pipeline_file.string(), out_s = out.string();
   const pid_t pid = fork();
   if (pid == 0) {
     const int devnull = ::open("/dev/null", O_WRONLY);
@@ -109,4 +110,42 @@ BOOST_AUTO_TEST_CASE(killed_runs_resume_to_identical_results) {
   BOOST_TEST(resumed_from_checkpoint >= 1);  // at least one kill landed after a stage had been checkpointed
   BOOST_TEST_MESSAGE(resumed_inside_loading << " of 3 resumed inside the loading stage");
   BOOST_TEST(resumed_inside_loading >= 1);  // and one from a checkpoint inside the loading stage
+}
+
+// A seated start (loading's release_time) keeps what the release measured: a run killed inside the loading stage
+// after the release resumes with the seated height as its zero and the seating's strain for postprocess, to
+// identical results.
+BOOST_AUTO_TEST_CASE(a_seated_start_resumes_to_identical_results) {
+  const fs::path dir = kDir / "seated";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string pipeline = kPipeline;
+  const std::string params = "safe_point_samples: 1}";
+  pipeline.replace(pipeline.find(params), params.size(),
+                   "safe_point_samples: 1, release_time: 10 s, seating_fraction: 0.2}");
+  std::ofstream(dir / "p.yaml") << pipeline;
+  BOOST_REQUIRE_EQUAL(wait_for(start(dir / "reference", false, false, dir / "p.yaml")), 0);
+  const std::string log = slurp(dir / "reference" / "log.txt");
+  // When the release ended and the loading stage finished, from the reference's log.
+  const auto stamp = [&](const std::string& what) {
+    const size_t at = log.find(what);
+    BOOST_REQUIRE(at != std::string::npos);
+    return std::stod(log.substr(log.rfind('[', at) + 1));
+  };
+  const double released = stamp("loading: released for 10 s"), done = stamp("stage loading done");
+  // Killed halfway between (after the test's first safe points), then resumed.
+  const pid_t pid = start(dir / "killed", false, true, dir / "p.yaml");
+  std::this_thread::sleep_for(std::chrono::duration<double>(0.5 * (released + done)));
+  kill(pid, SIGKILL);
+  const int rc = wait_for(pid);
+  BOOST_REQUIRE_EQUAL(wait_for(start(dir / "killed", true, true, dir / "p.yaml")), 0);
+  const bool inside = slurp(dir / "killed" / "log.txt").find("loading: resumed at t =") != std::string::npos;
+  BOOST_TEST_MESSAGE("seated: killed after " << 0.5 * (released + done) << " s (exit " << rc << "), released at "
+                                             << released << " s, loading done at " << done
+                                             << " s; resumed inside the loading stage: " << inside);
+  BOOST_TEST(inside);  // the path under test: a checkpoint inside the loading stage, after the release
+  const fs::path checkpoint = dir / "killed" / "checkpoint.h5";
+  BOOST_TEST(slurp(dir / "killed" / "curves.csv") == slurp(dir / "reference" / "curves.csv"));
+  BOOST_TEST(results_of(dir / "killed") == results_of(dir / "reference"));
+  BOOST_TEST(!fs::exists(checkpoint));
 }
