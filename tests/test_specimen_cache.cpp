@@ -39,6 +39,14 @@ int run(const fs::path& out, const std::string& extra, const std::string& thread
                           " > " + (out.string() + ".log") + " 2>&1";
   return std::system(cmd.c_str());
 }
+// The member folders of the sweep in `out`, in order.
+std::vector<fs::path> member_folders(const fs::path& out) {
+  std::vector<fs::path> members;
+  for (const auto& e : fs::directory_iterator(out))
+    if (e.is_directory()) members.push_back(e.path());
+  std::sort(members.begin(), members.end());
+  return members;
+}
 // The sweep in `out` against `reference`: the same assembled files and member results, no cache left behind,
 // and the members in order (seed 5 at 0.4 and 0.8 MPa, then seed 6 at both) taking the four preparation stages
 // from the cache exactly when they are the second of their seed. Returns the member folders.
@@ -46,10 +54,7 @@ std::vector<fs::path> same_files_and_shared(const fs::path& out, const fs::path&
   BOOST_CHECK(slurp(out / "curves.csv") == slurp(reference / "curves.csv"));
   BOOST_CHECK(slurp(out / "sweep_summary.json") == slurp(reference / "sweep_summary.json"));
   BOOST_CHECK(!fs::exists(out / "specimen_cache"));
-  std::vector<fs::path> members;
-  for (const auto& e : fs::directory_iterator(out))
-    if (e.is_directory()) members.push_back(e.path());
-  std::sort(members.begin(), members.end());
+  const std::vector<fs::path> members = member_folders(out);
   BOOST_REQUIRE_EQUAL(members.size(), 4u);
   const size_t expected[4] = {0, 4, 0, 4};
   for (size_t k = 0; k < members.size(); ++k) {
@@ -89,6 +94,14 @@ BOOST_AUTO_TEST_CASE(kept_cache_is_reused_by_a_later_job) {
   for (const auto& e : fs::directory_iterator(b))
     if (e.is_directory()) BOOST_CHECK_EQUAL(stages_from_cache(e.path()), 4u);
   BOOST_CHECK(slurp(a / "curves.csv") == slurp(b / "curves.csv"));
+  // A job at another thread count prepares its own specimens (the packing's path depends on the thread count)
+  // and shares them among its own members: the second member of each seed takes them from the cache.
+  const fs::path c = kDir / "job_c";
+  BOOST_REQUIRE_EQUAL(run(c, "--specimen-cache " + keep.string(), "--threads 2"), 0);
+  const std::vector<fs::path> members = member_folders(c);
+  BOOST_REQUIRE_EQUAL(members.size(), 4u);
+  const size_t expected[4] = {0, 4, 0, 4};
+  for (size_t k = 0; k < members.size(); ++k) BOOST_CHECK_EQUAL(stages_from_cache(members[k]), expected[k]);
 }
 
 BOOST_AUTO_TEST_CASE(two_jobs_give_the_serial_files_and_still_share) {
