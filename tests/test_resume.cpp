@@ -61,6 +61,12 @@ int wait_for(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
 }
 std::string results_of(const fs::path& out) { return test_files::results_without_timings(out).dump(1); }
+// The wall time of the first log line holding `what` ("[   t s] ...").
+double seconds_at(const std::string& log, const std::string& what) {
+  const size_t at = log.find(what);
+  BOOST_REQUIRE(at != std::string::npos);
+  return std::stod(log.substr(log.rfind('[', at) + 1));
+}
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(killed_runs_resume_to_identical_results) {
@@ -72,13 +78,8 @@ BOOST_AUTO_TEST_CASE(killed_runs_resume_to_identical_results) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // When the loading stage ran, from the reference's log ("[   t s] stage loading ... starts" / "... done in").
   const std::string log = slurp(kDir / "reference" / "log.txt");
-  const auto stamp = [&](const std::string& what) {
-    const size_t at = log.find(what);
-    BOOST_REQUIRE(at != std::string::npos);
-    const size_t open = log.rfind('[', at);
-    return std::stod(log.substr(open + 1));
-  };
-  const double loading_from = stamp("stage loading (loading"), loading_to = stamp("stage loading done");
+  const double loading_from = seconds_at(log, "stage loading (loading"),
+               loading_to = seconds_at(log, "stage loading done");
   BOOST_TEST_MESSAGE("uninterrupted run: " << wall << " s, loading from " << loading_from << " s to " << loading_to
                                            << " s");
   BOOST_TEST(!fs::exists(kDir / "reference" / "checkpoint.h5"));  // removed once the run is complete
@@ -127,12 +128,7 @@ BOOST_AUTO_TEST_CASE(a_seated_start_resumes_to_identical_results) {
   BOOST_REQUIRE_EQUAL(wait_for(start(dir / "reference", false, false, dir / "p.yaml")), 0);
   const std::string log = slurp(dir / "reference" / "log.txt");
   // When the release ended and the loading stage finished, from the reference's log.
-  const auto stamp = [&](const std::string& what) {
-    const size_t at = log.find(what);
-    BOOST_REQUIRE(at != std::string::npos);
-    return std::stod(log.substr(log.rfind('[', at) + 1));
-  };
-  const double released = stamp("loading: released for 10 s"), done = stamp("stage loading done");
+  const double released = seconds_at(log, "loading: released for 10 s"), done = seconds_at(log, "stage loading done");
   // Killed halfway between (after the test's first safe points), then resumed.
   const pid_t pid = start(dir / "killed", false, true, dir / "p.yaml");
   std::this_thread::sleep_for(std::chrono::duration<double>(0.5 * (released + done)));

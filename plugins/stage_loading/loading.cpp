@@ -75,6 +75,8 @@ namespace {
 using creepdem::StageContext;
 using creepdem::StageError;
 using creepdem::loading::platen_gap;
+using creepdem::loading::platen_gap_now;
+using creepdem::loading::next_step;
 using creepdem::loading::platen_stress;
 
 double nominal_area(const StageContext& ctx) {
@@ -252,10 +254,7 @@ struct Loading {
       ctx.set_result("kinetic_energy_at_start_j", ke_before);
       ctx.set_result("kinetic_energy_left_in_clumps_j", api->kinetic_energy(h));
     }
-    creepdem_wall_state top{}, bottom{};
-    ctx.check(api->get_wall(h, pl.top, &top), "get_wall");
-    ctx.check(api->get_wall(h, pl.bottom, &bottom), "get_wall");
-    pl.h0 = resuming ? resume.h0 : platen_gap(top, bottom);
+    pl.h0 = resuming ? resume.h0 : platen_gap_now(ctx, pl);
     if (!(pl.h0 > 0)) throw StageError("loading: the top platen is not above the bottom one");
 
     // Steps and the stepper.
@@ -341,16 +340,13 @@ struct Loading {
       double done = 0, dt = quasi_static ? 0.25 * dt_ramp : dt_ramp;
       uint64_t steps = 0;
       while (done < release * (1 - 1e-12)) {
-        double step = std::min(dt, release - done);
-        if (release - done - step < 0.25 * step) step = release - done;  // no sliver of a last step
+        const double step = next_step(dt, release - done);
         stepper->begin_phase(step, true);
         stepper->step(seating, seating);
         done += step, ++steps;
         if (quasi_static) dt *= 2;
       }
-      ctx.check(api->get_wall(h, pl.top, &top), "get_wall");
-      ctx.check(api->get_wall(h, pl.bottom, &bottom), "get_wall");
-      const double h_released = platen_gap(top, bottom);
+      const double h_released = platen_gap_now(ctx, pl);
       seating_strain = (pl.h0 - h_released) / pl.h0;
       ctx.set_array("loading_seating_strain", {seating_strain});  // for a resumed run
       ctx.set_result("release_strain", seating_strain);
@@ -493,12 +489,7 @@ struct Loading {
     auto adaptive_phase = [&](double duration, double target, bool in_hold) {
       const int index = phase_count++;
       if (duration <= 0 || skipped(index)) return;
-      auto strain_now = [&] {
-        creepdem_wall_state tw{}, bw{};
-        ctx.check(api->get_wall(h, pl.top, &tw), "get_wall");
-        ctx.check(api->get_wall(h, pl.bottom, &bw), "get_wall");
-        return (pl.h0 - platen_gap(tw, bw)) / pl.h0;
-      };
+      auto strain_now = [&] { return (pl.h0 - platen_gap_now(ctx, pl)) / pl.h0; };
       double dt = dt_ramp, done = 0, since_sample = 0, strain = strain_now(), rate = NAN;
       uint64_t k0 = 0;
       if (resumed(index)) {
@@ -506,8 +497,7 @@ struct Loading {
         rate = resume.rate_valid ? resume.rate : NAN, k0 = uint64_t(resume.k);
       }
       for (uint64_t k = k0 + 1; done < duration * (1 - 1e-12); ++k) {
-        double step = std::min(dt, duration - done);
-        if (duration - done - step < 0.25 * step) step = duration - done;  // no sliver of a last step
+        const double step = next_step(dt, duration - done);
         stepper->begin_phase(step, false);
         stepper->step(target, target);
         done += step, since_sample += step;

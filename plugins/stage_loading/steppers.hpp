@@ -35,6 +35,21 @@ inline double platen_gap(const creepdem_wall_state& t, const creepdem_wall_state
          (t.point[2] - b.point[2]) * b.normal[2];
 }
 
+// Platen gap of the specimen now, m.
+inline double platen_gap_now(const StageContext& ctx, const Platens& p) {
+  creepdem_wall_state t{}, b{};
+  ctx.check(ctx.api->get_wall(ctx.h, p.top, &t), "get_wall");
+  ctx.check(ctx.api->get_wall(ctx.h, p.bottom, &b), "get_wall");
+  return platen_gap(t, b);
+}
+
+// The next step of a phase with `left` seconds to go: dt, or all that is left when dt would leave a sliver of
+// under a quarter step.
+inline double next_step(double dt, double left) {
+  const double step = std::min(dt, left);
+  return left - step < 0.25 * step ? left : step;
+}
+
 class Stepper {
  public:
   virtual ~Stepper() = default;

@@ -61,8 +61,9 @@ struct Postprocess {
     // from the packed height) and treat the load as one step at t_r / 2, as they treat the ramp: the seating
     // went on release_time + t_r / 2 earlier, an error of order seating / stress x that time / tau (on
     // test_stage_loading's block, seated at 20% for 10 s, the fit is within 0.5% of the unseated run's).
-    const double seating_strain = sched.size() > 10 && sched[9] > 0 ? sched[10] : 0.0;
-    if (sched.size() > 10 && sched[9] > 0) {
+    const bool seated = sched.size() > 10 && sched[9] > 0;
+    const double seating_strain = seated ? sched[10] : 0.0;
+    if (seated) {
       char msg[200];
       std::snprintf(msg, sizeof msg,
                     "postprocess: seated start at %.4g MPa: fit and compliance add back its strain %.4g",
