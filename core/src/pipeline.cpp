@@ -85,6 +85,14 @@ std::string scalar_text(const YAML::Node& n) {
   return e.c_str();
 }
 
+// The number a scalar node spells in full (NaN when it is not one, or not a scalar).
+double scalar_number(const YAML::Node& n) {
+  const std::string t = n.IsScalar() ? n.Scalar() : std::string();
+  char* end = nullptr;
+  const double v = std::strtod(t.c_str(), &end);
+  return t.empty() || *end ? NAN : v;
+}
+
 std::vector<std::string> split_names(const char* s) {
   std::vector<std::string> out;
   if (!s) return out;
@@ -193,11 +201,10 @@ void parse_discrepancy(const fs::path& file, const YAML::Node& d, DiscrepancySpe
     out.iterations = int(v);
   }
   if (d["tolerance"]) {
-    const std::string t = scalar_text(d["tolerance"]);
-    char* end = nullptr;
-    const double v = std::strtod(t.c_str(), &end);
-    if (t.empty() || *end || !(v > 0 && v < 1))
-      throw Error(fmt::format("{}: discrepancy.tolerance = '{}': expected a number in (0, 1)", at(file, d["tolerance"]), t));
+    const double v = scalar_number(d["tolerance"]);
+    if (!(v > 0 && v < 1))
+      throw Error(fmt::format("{}: discrepancy.tolerance = '{}': expected a number in (0, 1)", at(file, d["tolerance"]),
+                              scalar_text(d["tolerance"])));
     out.tolerance = v;
   }
   const auto curves = read_curves(out.measured);
@@ -286,11 +293,7 @@ Pipeline load_pipeline_checked(const fs::path& file, const PluginRegistry& regis
       throw Error(fmt::format("{}: settings.temperature_c = {} must be a finite temperature in C within [-100, 300]",
                               at(file, s["temperature_c"]), p.temperature_c));
     if (YAML::Node tie = s["quasi_static_spin_tie"]) {
-      double v = NAN;
-      try {
-        v = tie.as<double>();
-      } catch (const YAML::Exception&) {
-      }
+      const double v = scalar_number(tie);
       if (!(v >= 0 && v <= 1))
         throw Error(fmt::format("{}: settings.quasi_static_spin_tie = '{}' must be a number within [0, 1] (a fraction "
                                 "of each rotation's own stiffness; the solver's default is 1e-4)",
