@@ -39,12 +39,13 @@ report:
   text: >-
     The paper's laboratory curve (Figure 6) is not published as data; the text gives its initial and isokinetic
     creep rates, which are compared here with ours.
-    Fidelity (measured on 2026-12-18, seed 1, two threads, --fidelity quick / default / full): strain at the end
-    of the 3 h hold 1.01e-3 (quick, 12 x 12 x 24 mm, 2.5 mm mortar spheres, 1,701 particles), 1.04e-3
+    Fidelity (seed 1, --fidelity quick / default measured on 2026-12-20, at any thread count; full on
+    2026-12-18 at two threads, when a run's numbers still depended on its thread count): strain at the end of
+    the 3 h hold 1.05e-3 (quick, 12 x 12 x 24 mm, 2.5 mm mortar spheres, 1,701 particles), 1.02e-3
     (default, 20 x 20 x 40 mm, 3 mm, 7,859 particles) and 2.33e-3 (full, the paper's 40 x 40 x 80 mm with
-    L = 1 mm, 169,157 particles, 435,826 bonded contacts); initial creep rate 4.24e-7, 4.49e-7 and
-    9.12e-7 1/s; isokinetic 5.64e-8, 5.74e-8 and 1.39e-7 1/s. The full specimen is about
-    2.2 times as compliant as the default one over the whole test (1.7 times over the loading ramp): the
+    L = 1 mm, 169,157 particles, 435,826 bonded contacts); initial creep rate 4.47e-7, 4.29e-7 and
+    9.12e-7 1/s; isokinetic 5.64e-8, 5.63e-8 and 1.39e-7 1/s. The full specimen is 1.9 times as compliant
+    as the default one at the end of the loading ramp and 2.3 times at the end of the hold: the
     Eq. 1 / Eq. 2 conversion, which sets every contact's stiffness from the sphere size, does not give the same
     macro stiffness at every sphere size, so the coarse fidelities are stiffer than the paper's specimen. At full
     fidelity the isokinetic rate (1.39e-7 1/s) is within 2% of the paper's 1.37e-7; the initial rate (9.12e-7)

@@ -94,14 +94,14 @@ BOOST_AUTO_TEST_CASE(kept_cache_is_reused_by_a_later_job) {
   for (const auto& e : fs::directory_iterator(b))
     if (e.is_directory()) BOOST_CHECK_EQUAL(stages_from_cache(e.path()), 4u);
   BOOST_CHECK(slurp(a / "curves.csv") == slurp(b / "curves.csv"));
-  // A job at another thread count prepares its own specimens (the packing's path depends on the thread count)
-  // and shares them among its own members: the second member of each seed takes them from the cache.
+  // A job at another thread count computes the same numbers (forces.cpp), so it takes the specimens kept by the
+  // one-thread jobs and gives their curves to the bit.
   const fs::path c = kDir / "job_c";
   BOOST_REQUIRE_EQUAL(run(c, "--specimen-cache " + keep.string(), "--threads 2"), 0);
   const std::vector<fs::path> members = member_folders(c);
   BOOST_REQUIRE_EQUAL(members.size(), 4u);
-  const size_t expected[4] = {0, 4, 0, 4};
-  for (size_t k = 0; k < members.size(); ++k) BOOST_CHECK_EQUAL(stages_from_cache(members[k]), expected[k]);
+  for (const auto& m : members) BOOST_CHECK_EQUAL(stages_from_cache(m), 4u);
+  BOOST_CHECK(slurp(a / "curves.csv") == slurp(c / "curves.csv"));
 }
 
 BOOST_AUTO_TEST_CASE(two_jobs_give_the_serial_files_and_still_share) {

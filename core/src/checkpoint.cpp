@@ -19,6 +19,8 @@ struct CheckpointAccess {
   static std::vector<Vec3>& build_wall_pos(World& w) { return w.build_wall_pos_; }
   static double& skin(World& w) { return w.skin_; }
   static bool& pairs_valid(World& w) { return w.pairs_valid_; }
+  // A restored pair list has no incidence lists yet (they are derived, not stored).
+  static void pairs_replaced(World& w) { w.incidence_valid_ = false; }
 };
 
 namespace {
@@ -140,6 +142,7 @@ void visit(IO& io, World& w, StageHost& host, std::vector<std::string>& model_na
   for (auto& im : C.image) field(io, im);
   field(io, C.flags), field(io, C.model), field(io, C.param_set), field(io, C.history), field(io, C.fn);
   field(io, C.fs), field(io, C.normal), field(io, C.overlap), field(io, C.history_stride);
+  if constexpr (!std::is_same_v<IO, Writer>) CheckpointAccess::pairs_replaced(w);
   field(io, w.box), field(io, w.settings), field(io, w.time), field(io, w.step_count), field(io, w.neighbor_builds);
   field(io, w.particle_assign), field(io, w.wall_assign);
   field(io, CheckpointAccess::build_pos(w)), field(io, CheckpointAccess::build_wall_pos(w));

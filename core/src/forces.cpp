@@ -13,9 +13,14 @@
 // Short passes let the processor overlap the work of many contacts (square roots, divisions, the law's
 // call) instead of running one long dependent chain per contact.
 //
-// Thread 0 adds straight into the particle arrays, the other threads into private arrays that are then added
-// to the particles' in thread order. The result depends on the thread count but never on timing, so two runs
-// with the same thread count are bit-identical.
+// The sums are the same at any thread count: every particle's force and torque is the chain of its pairs'
+// terms added in pair order, as one thread adds them. Each thread takes a contiguous range of the pair list and
+// adds straight into the particle arrays for the particles whose first pair lies in its range. A particle with
+// pairs in a later thread's range too (a few percent: the list is sorted by particle) gets those terms after
+// the loop, from the stored pair forces, continuing its chain in pair order (the World's incidence lists); the
+// walls' sums are taken after the loop the same way. So a run gives the same numbers, to the bit, at any
+// thread count. (Private per-thread sums added up after the loop made the forces, and so a specimen's
+// packing, depend on the thread count.)
 //
 // The kernel reads raw arrays copied into locals (PairKernel) and works on plain 3-vectors held in registers:
 // the contact law is an opaque call, after which the compiler must otherwise reload everything it cannot
@@ -25,6 +30,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace creepdem {
@@ -121,28 +127,15 @@ struct BlockGeometry {
   TangentTurns turns;
 };
 
-// Where one thread adds its pairs' forces (x, y, z per particle or wall).
-struct SumsView {
-  double* force;
-  double* torque;
-  double* wall_force;
-  double* wall_stiffness;
-};
-
-// One thread's force and torque sums per particle, and its sums per wall.
-struct ThreadSums {
-  std::vector<Vec3> force, torque;
-  std::vector<Vec3> wall_force;
-  std::vector<double> wall_stiffness;
-};
-// The sums of threads other than 0 live here: each OpenMP worker keeps its arrays between calls, so they
-// are allocated once, and two Worlds stepped from different threads never share them.
-thread_local ThreadSums tl_sums;
-
 // The x, y, z of consecutive vectors as one array of doubles (Vec3 is three packed doubles).
 inline double* xyz(Vec3* v) { return v ? v->data() : nullptr; }
 inline double* xyz(std::vector<Vec3>& v) { return xyz(v.data()); }
 inline const double* xyz(const std::vector<Vec3>& v) { return v.empty() ? nullptr : v.data()->data(); }
+
+// Force on a pair's i: -fn n + fs (on j the opposite). The torque about either centre: the lever arm of the
+// relative velocity (the radius less half the overlap: energy-consistent) crossed with fs.
+inline V3 pair_force_on_i(double fn, V3 n, V3 s) { return -fn * n + s; }
+inline V3 pair_torque(double radius, double overlap, V3 n, V3 s) { return cross((radius - 0.5 * overlap) * n, s); }
 
 // The World's arrays as the force loop reads and writes them.
 struct PairKernel {
@@ -159,6 +152,9 @@ struct PairKernel {
   uint32_t* param_set;
   double *history, *fn, *fs, *normal, *overlap;
   int H;
+  double *F, *T;                // the particles' force and torque sums
+  const uint32_t* first_owner;  // per particle: the thread whose range holds its first pair
+  uint32_t thread;              // this thread
   // the rest of the world
   const Wall* walls;
   const ContactModel* models;
@@ -330,9 +326,11 @@ struct PairKernel {
     }
   }
 
-  // Pass 6: each contact's force stored in the pair list and added to `sums` for both sides.
-  void apply(const BlockGeometry& g, const SumsView& sums) const {
-    double *F = sums.force, *T = sums.torque;
+  // Pass 6: each contact's force stored in the pair list and added to both sides' sums where this thread
+  // holds the particle's first pair (the rest are added after the loop, and walls are summed after it).
+  // kSole: the only thread, which holds every particle's first pair (no test per side).
+  template <bool kSole>
+  void apply(const BlockGeometry& g) const {
     for (size_t c = 0; c < g.contacts; ++c) {
       const size_t k = g.contact[c];
       const creepdem_contact_output& out = g.output[c];
@@ -357,41 +355,167 @@ struct PairKernel {
 
       // Force on i: -fn n + fs; on j the opposite. Torques about each centre, with the lever arms of the
       // relative velocity (the radius less half the overlap: energy-consistent).
-      const V3 fi = -out.normal_force * n + s;
-      add_to(F + 3 * size_t(i), fi);
-      add_to(T + 3 * size_t(i), cross((radius[i] - 0.5 * ov) * n, s));
-      if (j >= 0) {
+      const V3 fi = pair_force_on_i(out.normal_force, n, s);
+      if (kSole || first_owner[i] == thread) {
+        add_to(F + 3 * size_t(i), fi);
+        add_to(T + 3 * size_t(i), pair_torque(radius[i], ov, n, s));
+      }
+      if (j >= 0 && (kSole || first_owner[j] == thread)) {
         subtract_from(F + 3 * size_t(j), fi);
-        add_to(T + 3 * size_t(j), cross((radius[j] - 0.5 * ov) * n, s));
-      } else {
-        const size_t wi = size_t(-j - 1);
-        subtract_from(sums.wall_force + 3 * wi, fi);
-        sums.wall_stiffness[wi] += models[model[k]].kn0;
+        add_to(T + 3 * size_t(j), pair_torque(radius[j], ov, n, s));
       }
     }
   }
 };
 
-// All passes over one block of pairs [k0, k1). In a baseline x86-64 build with GCC this function is compiled
-// twice, for the baseline instruction set and for AVX2/FMA (x86-64-v3), and the loader picks the one the CPU
-// runs (an ifunc): the default build stays portable and still gets three-operand and fused instructions
-// (14% fewer instructions, about 5% less time here). Builds that already target AVX2 (CREEPDEM_NATIVE) skip it.
-// `flatten` inlines every pass into each clone: a pass left out of line (the history pass was) is compiled for
-// the baseline only, and its vectorised loop then runs two lanes wide instead of four.
+// What the sums after the pair loop read: the pairs' forces as the pair loop stored them, and the World's
+// incidence lists.
+struct ForceSums {
+  const double *fn, *fs, *normal, *overlap, *radius;
+  const uint8_t* flags;
+  const uint16_t* model;
+  const ContactModel* models;
+  const uint32_t *particle_start, *particle_entries, *wall_start, *wall_entries;
+  double *force, *torque;
+
+  // Particle p's force and torque: the terms of its pairs from incidence entry `from` on added in pair order
+  // to what the pair loop summed, which is where the loop's chain of additions would have gone on. Pairs
+  // apart this step carry fn = 0 and fs = 0, whose terms add nothing (a sum that starts at +0 never becomes -0).
+  void particle(size_t p, uint32_t from) const {
+    V3 f = load(force + 3 * p), t = load(torque + 3 * p);
+    const double r = radius[p];
+    for (uint32_t e = from; e < particle_start[p + 1]; ++e) {
+      const uint32_t entry = particle_entries[e];
+      const size_t k = entry & ~kIncidenceJSide;
+      const V3 n = load(normal + 3 * k), s = load(fs + 3 * k);
+      const V3 fi = pair_force_on_i(fn[k], n, s);
+      f = (entry & kIncidenceJSide) ? f - fi : f + fi;
+      t = t + pair_torque(r, overlap[k], n, s);
+    }
+    store(force + 3 * p, f);
+    store(torque + 3 * p, t);
+  }
+
+  // Each wall's force (the reaction of its contacts) and stiffness (the sum of their kn0), in pair order.
+  void walls(Wall* w, size_t nw) const {
+    for (size_t u = 0; u < nw; ++u) {
+      V3 f{0, 0, 0};
+      double stiffness = 0;
+      for (uint32_t e = wall_start[u]; e < wall_start[u + 1]; ++e) {
+        const size_t k = wall_entries[e];
+        if (!(flags[k] & kActive)) continue;  // apart, or a bond broken this step
+        f = f - pair_force_on_i(fn[k], load(normal + 3 * k), load(fs + 3 * k));
+        stiffness += models[model[k]].kn0;
+      }
+      store(w[u].force.data(), f);
+      w[u].stiffness = stiffness;
+    }
+  }
+};
+
+// In a baseline x86-64 build with GCC the functions below are compiled twice, for the baseline instruction set
+// and for AVX2/FMA (x86-64-v3), and the loader picks the one the CPU runs (an ifunc): the default build stays
+// portable and still gets three-operand and fused instructions (14% fewer instructions, about 5% less time
+// here). Builds that already target AVX2 (CREEPDEM_NATIVE) skip it. `flatten` inlines every pass into each
+// clone: a pass left out of line (the history pass was) is compiled for the baseline only, and its vectorised
+// loop then runs two lanes wide instead of four. The sums after the loop are compiled the same way, so that
+// one expression gives one number in both.
 #if defined(__x86_64__) && defined(__ELF__) && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && \
     !defined(__AVX2__)
-__attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
+#define CREEPDEM_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
+#else
+#define CREEPDEM_KERNEL_CLONES
 #endif
-void process_block(const PairKernel& kernel, size_t k0, size_t k1, BlockGeometry& g, const SumsView& sums) {
-  kernel.geometry(k0, k1, g);
-  kernel.separations(g);
-  kernel.inputs(g);
-  kernel.histories(g);
-  kernel.laws(g);
-  kernel.apply(g, sums);
+
+// All passes over the blocks [b0, b1) of pairs; kSole: a team of one thread.
+template <bool kSole>
+inline void process_blocks(const PairKernel& kernel, size_t b0, size_t b1, size_t np, BlockGeometry& g) {
+  for (size_t b = b0; b < b1; ++b) {
+    kernel.geometry(b * kBlock, std::min(np, (b + 1) * kBlock), g);
+    kernel.separations(g);
+    kernel.inputs(g);
+    kernel.histories(g);
+    kernel.laws(g);
+    kernel.apply<kSole>(g);
+  }
+}
+CREEPDEM_KERNEL_CLONES
+void pair_loop_alone(const PairKernel& kernel, size_t np, BlockGeometry& g) {
+  process_blocks<true>(kernel, 0, (np + kBlock - 1) / kBlock, np, g);
+}
+CREEPDEM_KERNEL_CLONES
+void pair_loop_share(const PairKernel& kernel, size_t b0, size_t b1, size_t np, BlockGeometry& g) {
+  process_blocks<false>(kernel, b0, b1, np, g);
 }
 
+CREEPDEM_KERNEL_CLONES
+void continued_particles(const ForceSums& sums, const uint32_t* list, const uint32_t* from, size_t r0, size_t r1) {
+  for (size_t r = r0; r < r1; ++r) sums.particle(list[r], from[r]);
+}
+
+CREEPDEM_KERNEL_CLONES
+void wall_sums(const ForceSums& sums, Wall* walls, size_t nw) { sums.walls(walls, nw); }
+
+// Thread t's blocks of the pair list out of nblocks, as a static schedule splits them (contiguous ranges).
+size_t first_block(size_t t, size_t nt, size_t nblocks) { return nblocks * t / nt; }
+
 }  // namespace
+
+void World::build_incidence() {
+  const size_t n = particles.size(), nw = walls.size(), np = pairs.size();
+  if (np >= size_t(kIncidenceJSide))
+    throw Error(fmt::format("the pair list has {} pairs; the force sums index at most {}", np, kIncidenceJSide - 1));
+  // A counting sort of the pairs' two sides by particle (or wall), filled in pair order.
+  particle_incidence_start_.assign(n + 1, 0);
+  wall_incidence_start_.assign(nw + 1, 0);
+  for (size_t k = 0; k < np; ++k) {
+    ++particle_incidence_start_[size_t(pairs.i[k]) + 1];
+    const int32_t j = pairs.j[k];
+    ++(j >= 0 ? particle_incidence_start_[size_t(j) + 1] : wall_incidence_start_[size_t(-j - 1) + 1]);
+  }
+  for (size_t p = 0; p < n; ++p) particle_incidence_start_[p + 1] += particle_incidence_start_[p];
+  for (size_t w = 0; w < nw; ++w) wall_incidence_start_[w + 1] += wall_incidence_start_[w];
+  particle_incidence_.resize(particle_incidence_start_[n]);
+  wall_incidence_.resize(wall_incidence_start_[nw]);
+  std::vector<uint32_t> fill(particle_incidence_start_.begin(), particle_incidence_start_.end() - 1);
+  std::vector<uint32_t> wall_fill(wall_incidence_start_.begin(), wall_incidence_start_.end() - 1);
+  for (size_t k = 0; k < np; ++k) {
+    particle_incidence_[fill[size_t(pairs.i[k])]++] = uint32_t(k);  // i before j: the pair loop's order
+    const int32_t j = pairs.j[k];
+    if (j >= 0)
+      particle_incidence_[fill[size_t(j)]++] = uint32_t(k) | kIncidenceJSide;
+    else
+      wall_incidence_[wall_fill[size_t(-j - 1)]++] = uint32_t(k);
+  }
+  incidence_pairs_ = np;
+  incidence_valid_ = true;
+  split_threads_ = 0;  // the split by threads is redone (split_sums)
+}
+
+void World::split_sums(size_t threads) {
+  const size_t n = particles.size(), np = pairs.size();
+  const size_t nblocks = (np + kBlock - 1) / kBlock;
+  // Which thread's range holds pair k: the last t whose range starts at or before k.
+  std::vector<size_t> range_start(threads + 1);
+  for (size_t t = 0; t <= threads; ++t) range_start[t] = first_block(t, threads, nblocks) * kBlock;
+  auto owner = [&](size_t k) {
+    return size_t(std::upper_bound(range_start.begin(), range_start.end() - 1, k) - range_start.begin()) - 1;
+  };
+  first_owner_.assign(n, 0);
+  continued_.clear(), continued_from_.clear();
+  for (size_t p = 0; p < n; ++p) {
+    const uint32_t e0 = particle_incidence_start_[p], e1 = particle_incidence_start_[p + 1];
+    if (e0 == e1) continue;  // no pairs: thread 0 clears its sums
+    // The entries are in pair order: the first and last pair bound the ranges the particle's pairs lie in.
+    const size_t first = owner(particle_incidence_[e0] & ~kIncidenceJSide);
+    first_owner_[p] = uint32_t(first);
+    if (owner(particle_incidence_[e1 - 1] & ~kIncidenceJSide) == first) continue;
+    uint32_t e = e0;
+    while ((particle_incidence_[e] & ~kIncidenceJSide) < range_start[first + 1]) ++e;
+    continued_.push_back(uint32_t(p)), continued_from_.push_back(e);
+  }
+  split_threads_ = threads;
+}
 
 void World::compute_forces() {
   auto& P = particles;
@@ -399,6 +523,9 @@ void World::compute_forces() {
   for (auto& c : clumps) c.force.setZero(), c.torque.setZero();
 
   const size_t nparticles = P.size(), np = pairs.size(), nw = walls.size();
+  if (!incidence_valid_ || incidence_pairs_ != np || particle_incidence_start_.size() != nparticles + 1 ||
+      wall_incidence_start_.size() != nw + 1)
+    build_incidence();
   const Vec3 L = box.length();
   const bool gravity = settings.gravity.squaredNorm() > 0;
   int unassigned = 0;  // first unassigned pair index + 1
@@ -409,39 +536,44 @@ void World::compute_forces() {
                           {pairs.image[0].data(), pairs.image[1].data(), pairs.image[2].data()},
                           pairs.flags.data(), pairs.model.data(), pairs.param_set.data(), pairs.history.data(),
                           pairs.fn.data(), xyz(pairs.fs), xyz(pairs.normal), pairs.overlap.data(),
-                          pairs.history_stride,
+                          pairs.history_stride, xyz(P.force), xyz(P.torque), nullptr, 0,
                           walls.data(), models.data(), particle_assign, wall_assign,
                           box.enabled, V3{L[0], L[1], L[2]}, settings.dt, &unassigned};
+  const ForceSums sums{pairs.fn.data(), xyz(pairs.fs), xyz(pairs.normal), pairs.overlap.data(), P.radius.data(),
+                       pairs.flags.data(), pairs.model.data(), models.data(),
+                       particle_incidence_start_.data(), particle_incidence_.data(),
+                       wall_incidence_start_.data(), wall_incidence_.data(), xyz(P.force), xyz(P.torque)};
 
   const size_t nblocks = (np + kBlock - 1) / kBlock;
-  std::vector<ThreadSums*> team(size_t(omp_get_max_threads()), nullptr);
-  int team_size = 1;
 #pragma omp parallel
   {
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    if (t == 0) team_size = nt;
-    // Each thread clears only the arrays it adds into, so no barrier is needed before the pair loop.
-    ThreadSums& mine = tl_sums;
-    Vec3* force = P.force.data();
-    Vec3* torque = P.torque.data();
-    if (t > 0) {
-      mine.force.resize(nparticles), mine.torque.resize(nparticles);
-      force = mine.force.data(), torque = mine.torque.data();
-    }
-    std::fill_n(force, nparticles, Vec3::Zero());
-    std::fill_n(torque, nparticles, Vec3::Zero());
-    mine.wall_force.assign(nw, Vec3::Zero());
-    mine.wall_stiffness.assign(nw, 0.0);
-    team[t] = &mine;
-    const SumsView sums{xyz(force), xyz(torque), xyz(mine.wall_force), mine.wall_stiffness.data()};
+    const size_t t = size_t(omp_get_thread_num()), nt = size_t(omp_get_num_threads());
+    // Which thread holds which particle's first pair depends on the team's size, known only here; redone
+    // when it changes (or the pair list did).
+#pragma omp single
+    if (split_threads_ != nt || first_owner_.size() != nparticles) split_sums(nt);
+    // (barrier)
+    PairKernel mine = kernel;
+    mine.first_owner = first_owner_.data();
+    mine.thread = uint32_t(t);
     BlockGeometry g;
+    if (nt == 1) {
+      std::fill_n(P.force.data(), nparticles, Vec3::Zero());
+      std::fill_n(P.torque.data(), nparticles, Vec3::Zero());
+      pair_loop_alone(mine, np, g);
+    } else {
+      // Each thread clears the sums it starts (no other thread adds to them before the barrier below).
+      for (size_t p = 0; p < nparticles; ++p)
+        if (first_owner_[p] == t) P.force[p].setZero(), P.torque[p].setZero();
+      pair_loop_share(mine, first_block(t, nt, nblocks), first_block(t + 1, nt, nblocks), np, g);
+    }
+#pragma omp barrier
+    const size_t nc = continued_.size();
+    continued_particles(sums, continued_.data(), continued_from_.data(), nc * t / nt, nc * (t + 1) / nt);
+    if (gravity) {
+#pragma omp barrier
 #pragma omp for schedule(static)
-    for (size_t b = 0; b < nblocks; ++b) process_block(kernel, b * kBlock, std::min(np, (b + 1) * kBlock), g, sums);
-    // (the loop's implicit barrier: every thread's sums are complete)
-#pragma omp for schedule(static)
-    for (size_t p = 0; p < nparticles; ++p) {
-      for (int u = 1; u < nt; ++u) P.force[p] += team[u]->force[p], P.torque[p] += team[u]->torque[p];
-      if (gravity) P.force[p] += P.mass[p] * settings.gravity;
+      for (size_t p = 0; p < nparticles; ++p) P.force[p] += P.mass[p] * settings.gravity;
     }
   }
   if (unassigned) {
@@ -452,11 +584,7 @@ void World::compute_forces() {
                       : fmt::format("no contact model assigned for {}-{} contacts (particles {} and {})",
                                     phase_name(P.phase[i]), phase_name(P.phase[j]), i, j));
   }
-  for (size_t w = 0; w < nw; ++w) {
-    walls[w].force.setZero(), walls[w].stiffness = 0;
-    for (int u = 0; u < team_size; ++u)
-      walls[w].force += team[u]->wall_force[w], walls[w].stiffness += team[u]->wall_stiffness[w];
-  }
+  wall_sums(sums, walls.data(), nw);  // few contacts: serial
   accumulate_clump_forces();
 }
 

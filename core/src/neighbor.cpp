@@ -234,6 +234,7 @@ void World::rebuild_pairs() {
   build_wall_pos_.clear();
   for (const auto& w : walls) build_wall_pos_.push_back(w.point);
   pairs_valid_ = true;
+  incidence_valid_ = false;
   ++neighbor_builds;
 }
 

@@ -106,12 +106,10 @@ struct SingleResult {
 // The specimen cache (RunOptions::specimen_cache): one checkpoint per stage prefix, named by a hash of the
 // prefix's key and holding the key itself, which is compared on reading (a hash collision or a file of another
 // build is never used). The build's commit is part of the key: a cache kept between runs of different code
-// is not shared. So is the thread count of the run that prepares it: the explicit packing takes another path at
-// another thread count (creep_validation's default specimen: 8,362 contacts at 2 threads, 8,746 at 1; quick's
-// end strains 4% apart), so a 2-thread run given a 1-thread specimen would not compute what it computes alone.
-std::string specimen_key(const Pipeline& p, size_t last_stage, int threads) {
-  return stage_prefix_key(p, last_stage) + "creepdem_commit: " + build_commit() + "\nthreads: " +
-         std::to_string(threads) + "\n";
+// is not shared. The thread count is not: a run computes the same numbers at any thread count (forces.cpp), so
+// a specimen prepared by a run of one thread serves a run of two.
+std::string specimen_key(const Pipeline& p, size_t last_stage) {
+  return stage_prefix_key(p, last_stage) + "creepdem_commit: " + build_commit() + "\n";
 }
 fs::path specimen_file(const fs::path& cache, const std::string& key) {
   uint64_t h = 1469598103934665603ULL;  // FNV-1a: the same name on every machine and build
@@ -174,7 +172,7 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
   const bool sharing = opt.share_specimens && !opt.specimen_cache.empty();
   std::vector<std::string> keys;  // keys[k]: the specimen key after stage k, for the stages that may be shared
   if (sharing)
-    for (size_t k = 0; k < shareable_stages(p); ++k) keys.push_back(specimen_key(p, k, threads));
+    for (size_t k = 0; k < shareable_stages(p); ++k) keys.push_back(specimen_key(p, k));
   std::vector<bool> from_cache(p.stages.size(), false);
   if (sharing && first_stage == 0) {
     for (size_t k = keys.size(); k-- > 0;) {
@@ -308,7 +306,7 @@ MemberProcess member_process(const fs::path& file, const Overrides& overrides, c
   for (const auto& [key, value] : overrides) m.argv.push_back("--set"), m.argv.push_back(key + "=" + value);
   if (sharing)
     for (size_t s = 0; s < shareable_stages(member); ++s)
-      m.shared_specimens.push_back(specimen_file(opt.specimen_cache, specimen_key(member, s, member_threads)));
+      m.shared_specimens.push_back(specimen_file(opt.specimen_cache, specimen_key(member, s)));
   return m;
 }
 

@@ -148,6 +148,7 @@ void World::remove_particles(const std::vector<uint8_t>& remove) {
     kept.overlap[n] = pairs.overlap[k];
   }
   pairs = std::move(kept);
+  incidence_valid_ = false;
   // Index order is preserved by compaction, so the list stays sorted; positions need a fresh reference.
   build_pos_ = particles.pos;
 }

@@ -101,6 +101,8 @@ struct ContactModel {
 };
 
 enum ContactFlags : uint8_t { kActive = 1, kBonded = 2 };
+// In an incidence list (World, forces.cpp): the particle is the pair's j (the bit is above any pair index).
+constexpr uint32_t kIncidenceJSide = 1u << 31;
 
 // The pair list: candidate pairs within the skin, of which the active ones are contacts.
 // j >= 0: particle-particle; j < 0: particle-wall with wall index -j-1.
@@ -178,7 +180,7 @@ class World {
   void rebuild_pairs();
   // Call after adding or removing particles or walls by hand: the next step rebuilds the pair list.
   // (Removing particles also needs remove_particles(), which remaps the pair list.)
-  void invalidate_pairs() { pairs_valid_ = false; }
+  void invalidate_pairs() { pairs_valid_ = false, incidence_valid_ = false; }
   // Deletes particles (and their contacts and clump membership) whose flag is set.
   void remove_particles(const std::vector<uint8_t>& remove);
   double skin() const { return skin_; }
@@ -207,6 +209,22 @@ class World {
   std::vector<Vec3> build_wall_pos_;  // wall points at the last rebuild
   double skin_ = 0;
   bool pairs_valid_ = false;
+  // Where each particle's and wall's force comes from, for the force loop's sums (forces.cpp): for particle p,
+  // entries particle_incidence_[particle_incidence_start_[p] ...] are the pairs it is in, in pair order, each
+  // as its pair index with kIncidenceJSide set when p is the pair's j; likewise for walls. Built from the pair
+  // list when it has changed (incidence_valid_ false, or the sizes no longer match).
+  std::vector<uint32_t> particle_incidence_start_, particle_incidence_;
+  std::vector<uint32_t> wall_incidence_start_, wall_incidence_;
+  size_t incidence_pairs_ = 0;
+  bool incidence_valid_ = false;
+  void build_incidence();
+  // The force loop's split of the sums for a team of split_threads_ (0: not yet split): per particle the
+  // thread whose range of the pair list holds its first pair (it starts the particle's sum), and the
+  // particles with pairs in a later range too, with the incidence entry their sum goes on from after the loop.
+  std::vector<uint32_t> first_owner_;
+  std::vector<uint32_t> continued_, continued_from_;
+  size_t split_threads_ = 0;
+  void split_sums(size_t threads);
   bool needs_rebuild() const;
   void integrate_first_half();
   void integrate_second_half();

@@ -1,0 +1,150 @@
+// A run gives the same numbers, to the bit, at any thread count (forces.cpp: every particle's and wall's sum is
+// its pairs' terms added in pair order, however the pair list is split among threads).
+//  - spheres of a 6:1 spread of radii and two-sphere clumps settling under gravity into a box of five walls,
+//    frictional linear contacts, local damping, a neighbour rebuild on the way: 1, 2 and 3 threads give the same
+//    positions, velocities, spins, clump states and wall forces after 600 steps;
+//  - the 2- and 3-thread runs really split particles' sums between threads (the continued sums are exercised);
+//  - the sums are the forces: every particle's force equals its pairs' forces added up directly (to rounding).
+#define BOOST_TEST_MODULE thread_independence
+#include <boost/test/unit_test.hpp>
+#include <creepdem/plugin_loader.hpp>
+#include <creepdem/world.hpp>
+#include <omp.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+namespace creepdem {
+struct WorldTestAccess {
+  static size_t continued_sums(const World& w) { return w.continued_.size(); }
+};
+}  // namespace creepdem
+
+using namespace creepdem;
+
+namespace {
+
+constexpr double kDensity = 2500, kBox = 8e-3;
+
+struct Settled {
+  std::vector<Vec3> pos, vel, omega, clump_pos, wall_force;
+  uint64_t rebuilds = 0;
+  size_t continued = 0;
+};
+
+World settling_box(const LoadedPlugin& linear) {
+  World w;
+  const double kn = 2e3;
+  const auto params = resolve_params(linear.info(), {{"k_n", {kn, {}}}, {"k_s", {0.5 * kn, {}}}, {"friction", {0.4, {}}},
+                                                      {"gamma_n", {3e3, {}}}},
+                                     "test");
+  const int model = w.add_model(&linear.info(), params.numbers);
+  w.assign(kAggregate, kAggregate, model);
+  w.assign_wall(kAggregate, model);
+  auto wall = [&](const char* name, Vec3 point, Vec3 normal) {
+    Wall x;
+    x.name = name, x.point = point, x.normal = normal;
+    w.walls.push_back(x);
+  };
+  wall("floor", Vec3::Zero(), Vec3::UnitZ());
+  wall("x-", Vec3::Zero(), Vec3::UnitX());
+  wall("x+", Vec3(kBox, 0, 0), -Vec3::UnitX());
+  wall("y-", Vec3::Zero(), Vec3::UnitY());
+  wall("y+", Vec3(0, kBox, 0), -Vec3::UnitY());
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double r_max = 0.3e-3;
+  for (int p = 0; p < 2400; ++p) {
+    const double r = 0.05e-3 + 0.25e-3 * u(rng);
+    const Vec3 x(r_max + (kBox - 2 * r_max) * u(rng), r_max + (kBox - 2 * r_max) * u(rng), r_max + 2 * kBox * u(rng));
+    const int a = w.particles.add_sphere(x, r, kDensity, kAggregate);
+    if (p % 8 == 0) {  // every eighth a two-sphere clump
+      const int b = w.particles.add_sphere(x + Vec3(0.8 * r, 0, 0.3 * r), 0.7 * r, kDensity, kAggregate);
+      w.add_clump({a, b}, kDensity, 24);
+    }
+  }
+  w.settings.gravity = Vec3(0, 0, -9.81);
+  w.settings.local_damping = 0.2;
+  w.settings.skin = 0.02e-3;
+  w.settings.dt = 0.1 * std::sqrt(kDensity * 4.0 / 3.0 * M_PI * std::pow(0.05e-3, 3) / kn);
+  return w;
+}
+
+Settled settle(const LoadedPlugin& linear, int threads) {
+  omp_set_num_threads(threads);
+  World w = settling_box(linear);
+  w.run(600);
+  Settled s{w.particles.pos, w.particles.vel, w.particles.omega, {}, {}, w.neighbor_builds,
+            WorldTestAccess::continued_sums(w)};
+  for (const auto& c : w.clumps) s.clump_pos.push_back(c.pos);
+  for (const auto& x : w.walls) s.wall_force.push_back(x.force);
+  return s;
+}
+
+bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+}
+
+const LoadedPlugin& linear_plugin() {
+  static const LoadedPlugin p = load_plugin_file(CREEPDEM_PLUGIN_DIR "/libcreepdem_linear.so");
+  return p;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(one_two_and_three_threads_give_the_same_run) {
+  const Settled one = settle(linear_plugin(), 1);
+  BOOST_TEST(one.rebuilds > 1u);  // the pair list was rebuilt on the way (the sums' lists with it)
+  double fz = 0;
+  for (const auto& f : one.wall_force) fz += std::abs(f.z());
+  BOOST_TEST(fz > 0.0);  // the floor carries load: the wall sums are tested
+  for (int threads : {2, 3}) {
+    const Settled many = settle(linear_plugin(), threads);
+    BOOST_TEST_MESSAGE(threads << " threads: " << many.continued << " particles' sums continued after the pair loop");
+    BOOST_TEST(many.continued > 0u);
+    BOOST_TEST(many.rebuilds == one.rebuilds);
+    BOOST_TEST(same_bits(many.pos, one.pos));
+    BOOST_TEST(same_bits(many.vel, one.vel));
+    BOOST_TEST(same_bits(many.omega, one.omega));
+    BOOST_TEST(same_bits(many.clump_pos, one.clump_pos));
+    BOOST_TEST(same_bits(many.wall_force, one.wall_force));
+  }
+}
+
+BOOST_AUTO_TEST_CASE(the_sums_are_the_pairs_forces) {
+  omp_set_num_threads(2);
+  World w = settling_box(linear_plugin());
+  w.settings.gravity = Vec3::Zero();  // the sums alone
+  w.run(300);
+  w.compute_forces();
+  BOOST_REQUIRE(WorldTestAccess::continued_sums(w) > 0u);
+  // Each pair's force on i is -fn n + fs and on j the opposite; the torques use the lever arm r - overlap / 2.
+  const auto& P = w.particles;
+  std::vector<Vec3> force(P.size(), Vec3::Zero()), torque(P.size(), Vec3::Zero());
+  Vec3 on_walls = Vec3::Zero();
+  for (size_t k = 0; k < w.pairs.size(); ++k) {
+    if (!(w.pairs.flags[k] & kActive)) continue;
+    const int32_t i = w.pairs.i[k], j = w.pairs.j[k];
+    const Vec3 n = w.pairs.normal[k], s = w.pairs.fs[k], fi = -w.pairs.fn[k] * n + s;
+    force[size_t(i)] += fi;
+    torque[size_t(i)] += ((P.radius[size_t(i)] - 0.5 * w.pairs.overlap[k]) * n).cross(s);
+    if (j >= 0) {
+      force[size_t(j)] -= fi;
+      torque[size_t(j)] += ((P.radius[size_t(j)] - 0.5 * w.pairs.overlap[k]) * n).cross(s);
+    } else {
+      on_walls -= fi;
+    }
+  }
+  double worst = 0, scale = 0;
+  for (size_t p = 0; p < P.size(); ++p) {
+    worst = std::max({worst, (P.force[p] - force[p]).norm(), (P.torque[p] - torque[p]).norm() / 1e-3});
+    scale = std::max(scale, force[p].norm());
+  }
+  BOOST_TEST_MESSAGE("largest difference " << worst << " N against forces up to " << scale << " N");
+  BOOST_TEST(scale > 0.0);
+  BOOST_TEST(worst <= 1e-12 * scale);
+  Vec3 walls = Vec3::Zero();
+  for (const auto& x : w.walls) walls += x.force;
+  BOOST_TEST((walls - on_walls).norm() <= 1e-12 * on_walls.norm());
+}
