@@ -174,61 +174,78 @@ void World::rebuild_pairs() {
       std::sort(mine.begin() + long(first), mine.end(), [](const Candidate& a, const Candidate& b) { return a.j < b.j; });
     }
   }
-  std::vector<Candidate> cand;
-  size_t total = 0;
-  for (const auto& part : parts) total += part.size();
-  cand.reserve(total);
-  for (const auto& part : parts) cand.insert(cand.end(), part.begin(), part.end());
+  // Merge, chunk by chunk (in parallel): keep the history of pairs present in both lists; keep bonded old pairs
+  // not found. Both lists are sorted by (i, j) and a chunk's candidates are its particles' own (i in the chunk),
+  // so each chunk merges with the old pairs of its own particles, and the chunks' outputs, joined in chunk order,
+  // are the one serial merge's.
   auto key_less = [](int32_t ai, int32_t aj, int32_t bi, int32_t bj) { return ai != bi ? ai < bi : aj < bj; };
+  struct Source {
+    uint32_t old, candidate;  // the old pair (kOld, kBond) and the chunk's candidate (kOld, kNew)
+    uint8_t kind;             // kOld: found again, kBond: a kept bond beyond the skin, kNew
+  };
+  enum : uint8_t { kOld, kBond, kNew };
+  const size_t merge_chunks = std::max<size_t>(chunks, 1);  // with no particles, one chunk keeps the old bonds
+  parts.resize(merge_chunks);
+  std::vector<std::vector<Source>> merged(merge_chunks);
+  std::vector<size_t> offset(merge_chunks + 1, 0);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (size_t t = 0; t < merge_chunks; ++t) {
+    const std::vector<Candidate>& cand = parts[t];
+    std::vector<Source>& out = merged[t];
+    out.reserve(cand.size() + 4);
+    // The old pairs of the chunk's particles (the last chunk also takes any beyond the particle count).
+    const auto first_i = pairs.i.begin(), last_i = pairs.i.end();
+    size_t o = size_t(std::lower_bound(first_i, last_i, int32_t(t * kChunk)) - first_i);
+    const size_t o_end = t + 1 == merge_chunks ? pairs.size()
+                                         : size_t(std::lower_bound(first_i, last_i, int32_t((t + 1) * kChunk)) - first_i);
+    for (size_t c = 0; c < cand.size(); ++c) {
+      while (o < o_end && key_less(pairs.i[o], pairs.j[o], cand[c].i, cand[c].j)) {
+        if (pairs.flags[o] & kBonded) out.push_back({uint32_t(o), 0, kBond});
+        ++o;
+      }
+      if (o < o_end && pairs.i[o] == cand[c].i && pairs.j[o] == cand[c].j) {
+        out.push_back({uint32_t(o), uint32_t(c), kOld});
+        ++o;
+      } else {
+        out.push_back({0, uint32_t(c), kNew});
+      }
+    }
+    for (; o < o_end; ++o)
+      if (pairs.flags[o] & kBonded) out.push_back({uint32_t(o), 0, kBond});
+    offset[t + 1] = out.size();
+  }
+  std::partial_sum(offset.begin(), offset.end(), offset.begin());
 
-  // Merge: keep the history of pairs present in both; keep bonded old pairs not found.
   PairList fresh;
   fresh.history_stride = pairs.history_stride;
-  fresh.resize(0);
-  size_t reserve = cand.size() + 16;
-  fresh.i.reserve(reserve), fresh.j.reserve(reserve), fresh.flags.reserve(reserve);
-  size_t o = 0;
-  const size_t H = pairs.history_stride;
-  auto push_old = [&](size_t k) {
-    fresh.i.push_back(pairs.i[k]), fresh.j.push_back(pairs.j[k]);
-    for (int d = 0; d < 3; ++d) fresh.image[d].push_back(pairs.image[d][k]);
-    fresh.flags.push_back(pairs.flags[k]), fresh.model.push_back(pairs.model[k]);
-    fresh.param_set.push_back(pairs.param_set[k]);
-    fresh.history.insert(fresh.history.end(), pairs.history.begin() + k * H, pairs.history.begin() + (k + 1) * H);
-    fresh.fn.push_back(pairs.fn[k]), fresh.fs.push_back(pairs.fs[k]), fresh.normal.push_back(pairs.normal[k]);
-    fresh.overlap.push_back(pairs.overlap[k]);
-  };
-  auto push_new = [&](const Candidate& c) {
-    fresh.i.push_back(c.i), fresh.j.push_back(c.j);
-    for (int d = 0; d < 3; ++d) fresh.image[d].push_back(c.img[d]);
-    fresh.flags.push_back(0), fresh.model.push_back(0), fresh.param_set.push_back(0);
-    fresh.history.insert(fresh.history.end(), H, 0.0);
-    fresh.fn.push_back(0), fresh.fs.push_back(Vec3::Zero()), fresh.normal.push_back(Vec3::Zero());
-    fresh.overlap.push_back(0);
-  };
-  // A bonded pair beyond the skin keeps its history; its periodic image is recomputed (positions wrapped).
-  auto push_kept_bond = [&](size_t k) {
-    push_old(k);
-    if (box.enabled && pairs.j[k] >= 0) {
-      const Vec3 d = P.pos[pairs.j[k]] - P.pos[pairs.i[k]];
-      for (int a = 0; a < 3; ++a) fresh.image[a].back() = int8_t(-std::lround(d[a] / L[a]));
-    }
-  };
-  for (const auto& c : cand) {
-    while (o < pairs.size() && key_less(pairs.i[o], pairs.j[o], c.i, c.j)) {
-      if (pairs.flags[o] & kBonded) push_kept_bond(o);
-      ++o;
-    }
-    if (o < pairs.size() && pairs.i[o] == c.i && pairs.j[o] == c.j) {
-      push_old(o);
-      for (int d = 0; d < 3; ++d) fresh.image[d].back() = c.img[d];
-      ++o;
-    } else {
-      push_new(c);
+  fresh.resize(offset.back());
+  const size_t H = size_t(pairs.history_stride);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (size_t t = 0; t < merge_chunks; ++t) {
+    for (size_t m = 0; m < merged[t].size(); ++m) {
+      const Source& src = merged[t][m];
+      const size_t f = offset[t] + m, k = src.old;
+      if (src.kind == kNew) {
+        const Candidate& c = parts[t][src.candidate];
+        fresh.i[f] = c.i, fresh.j[f] = c.j;
+        for (int d = 0; d < 3; ++d) fresh.image[d][f] = c.img[d];
+        continue;  // flags, model, history and forces start at zero
+      }
+      fresh.i[f] = pairs.i[k], fresh.j[f] = pairs.j[k];
+      fresh.flags[f] = pairs.flags[k], fresh.model[f] = pairs.model[k], fresh.param_set[f] = pairs.param_set[k];
+      std::copy_n(pairs.history.begin() + long(k * H), H, fresh.history.begin() + long(f * H));
+      fresh.fn[f] = pairs.fn[k], fresh.fs[f] = pairs.fs[k], fresh.normal[f] = pairs.normal[k];
+      fresh.overlap[f] = pairs.overlap[k];
+      // A pair found again takes the image the search found (positions were wrapped); a bonded pair beyond the
+      // skin keeps its history and its periodic image is recomputed.
+      for (int d = 0; d < 3; ++d)
+        fresh.image[d][f] = src.kind == kOld ? parts[t][src.candidate].img[d] : pairs.image[d][k];
+      if (src.kind == kBond && box.enabled && pairs.j[k] >= 0) {
+        const Vec3 d = P.pos[size_t(pairs.j[k])] - P.pos[size_t(pairs.i[k])];
+        for (int a = 0; a < 3; ++a) fresh.image[a][f] = int8_t(-std::lround(d[a] / L[a]));
+      }
     }
   }
-  for (; o < pairs.size(); ++o)
-    if (pairs.flags[o] & kBonded) push_kept_bond(o);
   pairs = std::move(fresh);
   build_pos_ = P.pos;
   build_wall_pos_.clear();
