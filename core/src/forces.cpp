@@ -18,8 +18,8 @@
 // adds straight into the particle arrays for the particles whose first pair lies in its range. A particle with
 // pairs in a later thread's range too (a few percent: the list is sorted by particle) gets those terms after
 // the loop, from the stored pair forces, continuing its chain in pair order (the World's incidence lists); the
-// walls' sums are taken after the loop the same way. So a run gives the same numbers, to the bit, at any
-// thread count. (Private per-thread sums added up after the loop made the forces, and so a specimen's
+// walls' sums are taken after the loop the same way. So the forces, and every explicit run, are the same to the
+// bit at any thread count. (Private per-thread sums added up after the loop made the forces, and so a specimen's
 // packing, depend on the thread count.)
 //
 // The kernel reads raw arrays copied into locals (PairKernel) and works on plain 3-vectors held in registers:

@@ -106,8 +106,8 @@ struct SingleResult {
 // The specimen cache (RunOptions::specimen_cache): one checkpoint per stage prefix, named by a hash of the
 // prefix's key and holding the key itself, which is compared on reading (a hash collision or a file of another
 // build is never used). The build's commit is part of the key: a cache kept between runs of different code
-// is not shared. The thread count is not: a run computes the same numbers at any thread count (forces.cpp), so
-// a specimen prepared by a run of one thread serves a run of two.
+// is not shared. The thread count is not: the stages before the loading compute the same numbers at any thread
+// count (forces.cpp), so a specimen prepared by a run of one thread serves a run of two.
 std::string specimen_key(const Pipeline& p, size_t last_stage) {
   return stage_prefix_key(p, last_stage) + "creepdem_commit: " + build_commit() + "\n";
 }
