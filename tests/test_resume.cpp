@@ -2,7 +2,9 @@
 // loading, postprocess) is run once uninterrupted, then killed (SIGKILL, SIGTERM) at random moments (two of them
 // inside the loading stage, which checkpoints at its safe points: here every sample) and continued with --resume until it
 // finishes; curves.csv and every result in summary.json (timings aside) must be identical to the uninterrupted
-// run. The same for a seated start (loading's release_time), killed inside its loading stage.
+// run. The same for a seated start (loading's release_time), killed inside its loading stage; and a run on two
+// threads, or one killed on one thread and resumed on two, ends as the one-thread run (a run's numbers do not
+// depend on its thread count).
 #define BOOST_TEST_MODULE resume
 #include <boost/test/unit_test.hpp>
 #include <nlohmann/json.hpp>
@@ -35,7 +37,7 @@ const std::string kPipeline = std::string("name: resume_small\nsettings: {seed: 
 
 // Starts `creepdem run` with `extra` arguments; returns the child's pid.
 pid_t start(const fs::path& out, bool resume, bool checkpoint_every_safe_point = true,
-            const fs::path& pipeline_file = kDir / "p.yaml") {
+            const fs::path& pipeline_file = kDir / "p.yaml", const char* threads = "1") {
   const std::string exe = CREEPDEM_BINARY_DIR "/bin/creepdem";
   const std::string pipeline = pipeline_file.string(), out_s = out.string();
   const pid_t pid = fork();
@@ -43,7 +45,7 @@ pid_t start(const fs::path& out, bool resume, bool checkpoint_every_safe_point =
     const int devnull = ::open("/dev/null", O_WRONLY);
     dup2(devnull, 1), dup2(devnull, 2);
     std::vector<const char*> argv{exe.c_str(), "run", pipeline.c_str(), "--out", out_s.c_str(), "--quiet",
-                                  "--no-snapshots", "--no-report", "--threads", "1"};
+                                  "--no-snapshots", "--no-report", "--threads", threads};
     // The interrupted runs write a checkpoint at every safe point of the loading stage; the reference run
     // keeps the default interval (60 s: none inside this short stage), so identical results also show that
     // writing checkpoints changes nothing.
@@ -144,4 +146,40 @@ BOOST_AUTO_TEST_CASE(a_seated_start_resumes_to_identical_results) {
   BOOST_TEST(slurp(dir / "killed" / "curves.csv") == slurp(dir / "reference" / "curves.csv"));
   BOOST_TEST(results_of(dir / "killed") == results_of(dir / "reference"));
   BOOST_TEST(!fs::exists(checkpoint));
+}
+
+// Thread counts: the pipeline run on two threads gives the one-thread run's curves and results to the bit (its
+// packing, mortar_fill's explicit steps, included), and a one-thread run killed inside its loading stage goes on
+// on two threads from its checkpoint to the same end.
+BOOST_AUTO_TEST_CASE(runs_on_one_and_two_threads_and_a_resume_across_them_agree) {
+  const fs::path dir = kDir / "threads";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "p.yaml") << kPipeline;
+  BOOST_REQUIRE_EQUAL(wait_for(start(dir / "reference", false, false, dir / "p.yaml")), 0);
+  const std::string curves = slurp(dir / "reference" / "curves.csv"), results = results_of(dir / "reference");
+  BOOST_REQUIRE_EQUAL(wait_for(start(dir / "two", false, false, dir / "p.yaml", "2")), 0);
+  auto threads_of = [](const fs::path& out) {
+    return nlohmann::json::parse(slurp(out / "summary.json"))["provenance"]["threads"].get<int>();
+  };
+  BOOST_TEST(threads_of(dir / "two") == 2);
+  BOOST_TEST(slurp(dir / "two" / "curves.csv") == curves);
+  BOOST_TEST(results_of(dir / "two") == results);
+
+  const std::string log = slurp(dir / "reference" / "log.txt");
+  const double loading_from = seconds_at(log, "stage loading (loading"), loading_to = seconds_at(log, "stage loading done");
+  const pid_t pid = start(dir / "killed", false, true, dir / "p.yaml");
+  const double at = loading_from + 0.5 * (loading_to - loading_from);
+  std::this_thread::sleep_for(std::chrono::duration<double>(at));
+  kill(pid, SIGKILL);
+  const int rc = wait_for(pid);
+  BOOST_REQUIRE_EQUAL(wait_for(start(dir / "killed", true, true, dir / "p.yaml", "2")), 0);
+  const std::string resumed = slurp(dir / "killed" / "log.txt");
+  const bool inside = resumed.find("loading: resumed at t =") != std::string::npos;
+  BOOST_TEST_MESSAGE("killed after " << at << " s (exit " << rc << "), resumed on 2 threads inside the loading stage: "
+                                     << inside);
+  BOOST_TEST(inside);
+  BOOST_TEST(threads_of(dir / "killed") == 2);
+  BOOST_TEST(slurp(dir / "killed" / "curves.csv") == curves);
+  BOOST_TEST(results_of(dir / "killed") == results);
 }

@@ -69,8 +69,7 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
                 "build every run's specimen afresh, even where a sweep's members share their preparation");
   sub->add_option("--jobs", a->jobs,
                   "sweep members run this many at a time, each in a process of its own with --threads / jobs "
-                  "threads (default 1: one after the other with all threads); a member's results are those of a "
-                  "run with its thread count")
+                  "threads (default 1: one after the other with all threads); the results do not depend on it")
       ->check(CLI::PositiveNumber);
   // A worker of a --jobs sweep (started by the runner, not by hand): runs member K of the sweep into --out.
   sub->add_option("--sweep-member", a->sweep_member)->group("")->check(CLI::NonNegativeNumber);
