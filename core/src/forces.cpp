@@ -502,6 +502,7 @@ void World::split_sums(size_t threads) {
     return size_t(std::upper_bound(range_start.begin(), range_start.end() - 1, k) - range_start.begin()) - 1;
   };
   first_owner_.assign(n, 0);
+  continued_flag_.assign(n, 0);
   continued_.clear(), continued_from_.clear();
   for (size_t p = 0; p < n; ++p) {
     const uint32_t e0 = particle_incidence_start_[p], e1 = particle_incidence_start_[p + 1];
@@ -513,6 +514,7 @@ void World::split_sums(size_t threads) {
     uint32_t e = e0;
     while ((particle_incidence_[e] & ~kIncidenceJSide) < range_start[first + 1]) ++e;
     continued_.push_back(uint32_t(p)), continued_from_.push_back(e);
+    continued_flag_[p] = 1;
   }
   split_threads_ = threads;
 }
@@ -545,35 +547,42 @@ void World::compute_forces() {
                        wall_incidence_start_.data(), wall_incidence_.data(), xyz(P.force), xyz(P.torque)};
 
   const size_t nblocks = (np + kBlock - 1) / kBlock;
+  // Which thread holds which particle's first pair depends on the team's size: split for the team a parallel
+  // region gets here (redone when it changes, or the pair list did).
+  const size_t team = size_t(std::max(1, omp_get_max_threads()));
+  if (team > 1 && (split_threads_ != team || first_owner_.size() != nparticles)) split_sums(team);
+  // A particle's weight is added once its sum is complete (the order of one thread's run).
+  auto add_weight = [&](size_t p) { P.force[p] += P.mass[p] * settings.gravity; };
 #pragma omp parallel
   {
     const size_t t = size_t(omp_get_thread_num()), nt = size_t(omp_get_num_threads());
-    // Which thread holds which particle's first pair depends on the team's size, known only here; redone
-    // when it changes (or the pair list did).
-#pragma omp single
-    if (split_threads_ != nt || first_owner_.size() != nparticles) split_sums(nt);
-    // (barrier)
     PairKernel mine = kernel;
     mine.first_owner = first_owner_.data();
     mine.thread = uint32_t(t);
     BlockGeometry g;
-    if (nt == 1) {
-      std::fill_n(P.force.data(), nparticles, Vec3::Zero());
-      std::fill_n(P.torque.data(), nparticles, Vec3::Zero());
-      pair_loop_alone(mine, np, g);
+    // A team of another size than the split's (a region nested in another, or limited) takes the one-thread
+    // path on its first thread; the decision is the same for the whole team, so is the barrier below.
+    if (nt == 1 || nt != split_threads_) {
+      if (t == 0) {
+        std::fill_n(P.force.data(), nparticles, Vec3::Zero());
+        std::fill_n(P.torque.data(), nparticles, Vec3::Zero());
+        pair_loop_alone(mine, np, g);
+        if (gravity)
+          for (size_t p = 0; p < nparticles; ++p) add_weight(p);
+      }
     } else {
       // Each thread clears the sums it starts (no other thread adds to them before the barrier below).
       for (size_t p = 0; p < nparticles; ++p)
         if (first_owner_[p] == t) P.force[p].setZero(), P.torque[p].setZero();
       pair_loop_share(mine, first_block(t, nt, nblocks), first_block(t + 1, nt, nblocks), np, g);
-    }
+      if (gravity)
+        for (size_t p = 0; p < nparticles; ++p)
+          if (first_owner_[p] == t && !continued_flag_[p]) add_weight(p);
 #pragma omp barrier
-    const size_t nc = continued_.size();
-    continued_particles(sums, continued_.data(), continued_from_.data(), nc * t / nt, nc * (t + 1) / nt);
-    if (gravity) {
-#pragma omp barrier
-#pragma omp for schedule(static)
-      for (size_t p = 0; p < nparticles; ++p) P.force[p] += P.mass[p] * settings.gravity;
+      const size_t nc = continued_.size(), r0 = nc * t / nt, r1 = nc * (t + 1) / nt;
+      continued_particles(sums, continued_.data(), continued_from_.data(), r0, r1);
+      if (gravity)
+        for (size_t r = r0; r < r1; ++r) add_weight(continued_[r]);
     }
   }
   if (unassigned) {

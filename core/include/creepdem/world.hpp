@@ -223,6 +223,7 @@ class World {
   // particles with pairs in a later range too, with the incidence entry their sum goes on from after the loop.
   std::vector<uint32_t> first_owner_;
   std::vector<uint32_t> continued_, continued_from_;
+  std::vector<uint8_t> continued_flag_;
   size_t split_threads_ = 0;
   void split_sums(size_t threads);
   bool needs_rebuild() const;
