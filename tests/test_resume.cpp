@@ -167,7 +167,8 @@ BOOST_AUTO_TEST_CASE(runs_on_one_and_two_threads_and_a_resume_across_them_agree)
   BOOST_TEST(results_of(dir / "two") == results);
 
   const std::string log = slurp(dir / "reference" / "log.txt");
-  const double loading_from = seconds_at(log, "stage loading (loading"), loading_to = seconds_at(log, "stage loading done");
+  const double loading_from = seconds_at(log, "stage loading (loading"),
+               loading_to = seconds_at(log, "stage loading done");
   const pid_t pid = start(dir / "killed", false, true, dir / "p.yaml");
   const double at = loading_from + 0.5 * (loading_to - loading_from);
   std::this_thread::sleep_for(std::chrono::duration<double>(at));

@@ -36,9 +36,9 @@ struct Settled {
 World settling_box(const LoadedPlugin& linear) {
   World w;
   const double kn = 2e3;
-  const auto params = resolve_params(linear.info(), {{"k_n", {kn, {}}}, {"k_s", {0.5 * kn, {}}}, {"friction", {0.4, {}}},
-                                                      {"gamma_n", {3e3, {}}}},
-                                     "test");
+  const auto params = resolve_params(
+      linear.info(), {{"k_n", {kn, {}}}, {"k_s", {0.5 * kn, {}}}, {"friction", {0.4, {}}}, {"gamma_n", {3e3, {}}}},
+      "test");
   const int model = w.add_model(&linear.info(), params.numbers);
   w.assign(kAggregate, kAggregate, model);
   w.assign_wall(kAggregate, model);

@@ -196,8 +196,9 @@ void World::rebuild_pairs() {
     // The old pairs of the chunk's particles (the last chunk also takes any beyond the particle count).
     const auto first_i = pairs.i.begin(), last_i = pairs.i.end();
     size_t o = size_t(std::lower_bound(first_i, last_i, int32_t(t * kChunk)) - first_i);
-    const size_t o_end = t + 1 == merge_chunks ? pairs.size()
-                                         : size_t(std::lower_bound(first_i, last_i, int32_t((t + 1) * kChunk)) - first_i);
+    const size_t o_end = t + 1 == merge_chunks
+                             ? pairs.size()
+                             : size_t(std::lower_bound(first_i, last_i, int32_t((t + 1) * kChunk)) - first_i);
     for (size_t c = 0; c < cand.size(); ++c) {
       while (o < o_end && key_less(pairs.i[o], pairs.j[o], cand[c].i, cand[c].j)) {
         if (pairs.flags[o] & kBonded) out.push_back({uint32_t(o), 0, kBond});
