@@ -528,6 +528,10 @@ void World::compute_forces() {
   if (!incidence_valid_ || incidence_pairs_ != np || particle_incidence_start_.size() != nparticles + 1 ||
       wall_incidence_start_.size() != nw + 1)
     build_incidence();
+  // Which thread holds which particle's first pair depends on the team's size: split for the team a parallel
+  // region gets here (redone when it changes, or the pair list did).
+  const size_t team = size_t(std::max(1, omp_get_max_threads()));
+  if (team > 1 && (split_threads_ != team || first_owner_.size() != nparticles)) split_sums(team);
   const Vec3 L = box.length();
   const bool gravity = settings.gravity.squaredNorm() > 0;
   int unassigned = 0;  // first unassigned pair index + 1
@@ -538,7 +542,7 @@ void World::compute_forces() {
                           {pairs.image[0].data(), pairs.image[1].data(), pairs.image[2].data()},
                           pairs.flags.data(), pairs.model.data(), pairs.param_set.data(), pairs.history.data(),
                           pairs.fn.data(), xyz(pairs.fs), xyz(pairs.normal), pairs.overlap.data(),
-                          pairs.history_stride, xyz(P.force), xyz(P.torque), nullptr, 0,
+                          pairs.history_stride, xyz(P.force), xyz(P.torque), first_owner_.data(), 0,
                           walls.data(), models.data(), particle_assign, wall_assign,
                           box.enabled, V3{L[0], L[1], L[2]}, settings.dt, &unassigned};
   const ForceSums sums{pairs.fn.data(), xyz(pairs.fs), xyz(pairs.normal), pairs.overlap.data(), P.radius.data(),
@@ -547,17 +551,12 @@ void World::compute_forces() {
                        wall_incidence_start_.data(), wall_incidence_.data(), xyz(P.force), xyz(P.torque)};
 
   const size_t nblocks = (np + kBlock - 1) / kBlock;
-  // Which thread holds which particle's first pair depends on the team's size: split for the team a parallel
-  // region gets here (redone when it changes, or the pair list did).
-  const size_t team = size_t(std::max(1, omp_get_max_threads()));
-  if (team > 1 && (split_threads_ != team || first_owner_.size() != nparticles)) split_sums(team);
   // A particle's weight is added once its sum is complete (the order of one thread's run).
   auto add_weight = [&](size_t p) { P.force[p] += P.mass[p] * settings.gravity; };
 #pragma omp parallel
   {
     const size_t t = size_t(omp_get_thread_num()), nt = size_t(omp_get_num_threads());
-    PairKernel mine = kernel;
-    mine.first_owner = first_owner_.data();
+    PairKernel mine = kernel;  // with this thread's number
     mine.thread = uint32_t(t);
     BlockGeometry g;
     // A team of another size than the split's (a region nested in another, or limited) takes the one-thread
