@@ -4,9 +4,13 @@
 //    frictional linear contacts, local damping, a neighbour rebuild on the way: 1, 2 and 3 threads give the same
 //    positions, velocities, spins, clump states and wall forces after 600 steps;
 //  - the 2- and 3-thread runs really split particles' sums between threads (the continued sums are exercised);
-//  - the sums are the forces: every particle's force equals its pairs' forces added up directly (to rounding).
+//  - the sums are the forces: every particle's force equals its pairs' forces added up directly (to rounding);
+//  - the pair list split unevenly among the threads (as the balance to the threads' speeds splits it) gives the
+//    same run, and the balance gives a thread twice as slow per pair half the other's share, and does not
+//    re-split on a few percent of timing noise.
 #define BOOST_TEST_MODULE thread_independence
 #include <boost/test/unit_test.hpp>
+#include <creepdem/errors.hpp>
 #include <creepdem/plugin_loader.hpp>
 #include <creepdem/world.hpp>
 #include <omp.h>
@@ -18,6 +22,16 @@
 namespace creepdem {
 struct WorldTestAccess {
   static size_t continued_sums(const World& w) { return w.continued_.size(); }
+  // One balance step as after a force evaluation whose pair loop took `seconds_per_block[t]` per block on
+  // thread t (times a noise factor); the split is redone at once when the balance asks for it.
+  static void balance(World& w, const std::vector<double>& seconds_per_block, double noise = 1) {
+    const size_t nt = seconds_per_block.size();
+    if (w.split_threads_ != nt) w.split_sums(nt);
+    for (size_t t = 0; t < nt; ++t)
+      w.loop_seconds_[t] = noise * seconds_per_block[t] * double(w.split_block_start_[t + 1] - w.split_block_start_[t]);
+    w.balance_split();
+    if (w.split_threads_ != nt) w.split_sums(nt);
+  }
 };
 }  // namespace creepdem
 
@@ -71,9 +85,11 @@ World settling_box(const LoadedPlugin& linear) {
   return w;
 }
 
-Settled settle(const LoadedPlugin& linear, int threads) {
+// `shares`: each thread's fraction of the pair list, fixed (none: balanced to the threads' speeds).
+Settled settle(const LoadedPlugin& linear, int threads, const std::vector<double>& shares = {}) {
   omp_set_num_threads(threads);
   World w = settling_box(linear);
+  if (!shares.empty()) w.balance_threads = false, w.set_thread_shares(shares);
   w.run(600);
   Settled s{w.particles.pos, w.particles.vel, w.particles.omega, {}, {}, w.neighbor_builds,
             WorldTestAccess::continued_sums(w)};
@@ -84,6 +100,17 @@ Settled settle(const LoadedPlugin& linear, int threads) {
 
 bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+}
+
+// A run at several threads against the one-thread run: the same rebuilds and, to the bit, the same state.
+void check_same_run(const Settled& many, const Settled& one) {
+  BOOST_TEST(many.continued > 0u);  // the split really continued some particles' sums after the loop
+  BOOST_TEST(many.rebuilds == one.rebuilds);
+  BOOST_TEST(same_bits(many.pos, one.pos));
+  BOOST_TEST(same_bits(many.vel, one.vel));
+  BOOST_TEST(same_bits(many.omega, one.omega));
+  BOOST_TEST(same_bits(many.clump_pos, one.clump_pos));
+  BOOST_TEST(same_bits(many.wall_force, one.wall_force));
 }
 
 const LoadedPlugin& linear_plugin() {
@@ -102,13 +129,7 @@ BOOST_AUTO_TEST_CASE(one_two_and_three_threads_give_the_same_run) {
   for (int threads : {2, 3}) {
     const Settled many = settle(linear_plugin(), threads);
     BOOST_TEST_MESSAGE(threads << " threads: " << many.continued << " particles' sums continued after the pair loop");
-    BOOST_TEST(many.continued > 0u);
-    BOOST_TEST(many.rebuilds == one.rebuilds);
-    BOOST_TEST(same_bits(many.pos, one.pos));
-    BOOST_TEST(same_bits(many.vel, one.vel));
-    BOOST_TEST(same_bits(many.omega, one.omega));
-    BOOST_TEST(same_bits(many.clump_pos, one.clump_pos));
-    BOOST_TEST(same_bits(many.wall_force, one.wall_force));
+    check_same_run(many, one);
   }
 }
 
@@ -147,4 +168,50 @@ BOOST_AUTO_TEST_CASE(the_sums_are_the_pairs_forces) {
   Vec3 walls = Vec3::Zero();
   for (const auto& x : w.walls) walls += x.force;
   BOOST_TEST((walls - on_walls).norm() <= 1e-12 * on_walls.norm());
+}
+
+BOOST_AUTO_TEST_CASE(any_split_of_the_pair_list_gives_the_same_run) {
+  const Settled one = settle(linear_plugin(), 1);
+  const std::vector<std::vector<double>> splits{{0.15, 0.85}, {0.75, 0.25}, {0.6, 0.05, 0.35}};
+  for (const auto& shares : splits) {
+    const Settled many = settle(linear_plugin(), int(shares.size()), shares);
+    BOOST_TEST_MESSAGE(shares.size() << " threads, first share " << shares[0] << ": " << many.continued
+                                     << " particles' sums continued after the pair loop");
+    check_same_run(many, one);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(the_split_follows_the_threads_speeds) {
+  omp_set_num_threads(2);
+  // A cubic lattice of touching spheres: a pair list of some hundreds of blocks to split.
+  World w = settling_box(linear_plugin());
+  w.particles = Particles{}, w.clumps.clear(), w.walls.clear();
+  const double r = 0.1e-3;
+  for (int a = 0; a < 16; ++a)
+    for (int b = 0; b < 16; ++b)
+      for (int c = 0; c < 16; ++c) w.particles.add_sphere(1.9 * r * Vec3(a + 1, b + 1, c + 1), r, kDensity, kAggregate);
+  w.invalidate_pairs();
+  w.compute_forces();
+  BOOST_TEST_MESSAGE(w.pairs.size() << " pairs");
+  BOOST_REQUIRE(w.pairs.size() > 10000u);
+  // Thread 1 twice as slow per block: the shares go to 2/3 and 1/3, and stay there.
+  for (int e = 0; e < 40; ++e) WorldTestAccess::balance(w, {1e-6, 2e-6});
+  BOOST_REQUIRE(w.thread_shares().size() == 2u);
+  BOOST_TEST(w.thread_shares()[0] == 2.0 / 3.0, boost::test_tools::tolerance(0.03));
+  BOOST_TEST(w.thread_shares()[1] == 1.0 / 3.0, boost::test_tools::tolerance(0.06));
+  const uint64_t resplits = w.thread_resplits();
+  BOOST_TEST_MESSAGE(resplits << " re-splits to reach shares " << w.thread_shares()[0] << ", " << w.thread_shares()[1]);
+  BOOST_TEST(resplits >= 1u);
+  BOOST_TEST(resplits <= 10u);
+  // Timing noise of +-3% on one evaluation in two: no re-split.
+  for (int e = 0; e < 40; ++e) WorldTestAccess::balance(w, {1e-6, 2e-6}, e % 2 ? 1.03 : 0.97);
+  BOOST_TEST(w.thread_resplits() == resplits);
+  // The other way round: thread 0 becomes three times as slow as thread 1.
+  for (int e = 0; e < 60; ++e) WorldTestAccess::balance(w, {3e-6, 1e-6});
+  BOOST_TEST(w.thread_shares()[0] == 0.25, boost::test_tools::tolerance(0.1));
+  // Shares set by hand are normalised, and a bad one is refused.
+  w.set_thread_shares({1, 3});
+  BOOST_TEST(w.thread_shares()[0] == 0.25, boost::test_tools::tolerance(1e-12));
+  BOOST_CHECK_THROW(w.set_thread_shares({1, 0}), Error);
+  BOOST_CHECK_THROW(w.set_thread_shares({}), Error);
 }

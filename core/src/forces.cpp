@@ -20,7 +20,8 @@
 // the loop, from the stored pair forces, continuing its chain in pair order (the World's incidence lists); the
 // walls' sums are taken after the loop the same way. So the forces, and every explicit run, are the same to the
 // bit at any thread count. (Private per-thread sums added up after the loop made the forces, and so a specimen's
-// packing, depend on the thread count.)
+// packing, depend on the thread count.) Since any split gives the same sums, the ranges are sized by the threads'
+// measured speeds (balance_split), so that a thread on a slower or shared core gets fewer pairs.
 //
 // The kernel reads raw arrays copied into locals (PairKernel) and works on plain 3-vectors held in registers:
 // the contact law is an opaque call, after which the compiler must otherwise reload everything it cannot
@@ -456,9 +457,6 @@ void continued_particles(const ForceSums& sums, const uint32_t* list, const uint
 CREEPDEM_KERNEL_CLONES
 void wall_sums(const ForceSums& sums, Wall* walls, size_t nw) { sums.walls(walls, nw); }
 
-// Thread t's blocks of the pair list out of nblocks, as a static schedule splits them (contiguous ranges).
-size_t first_block(size_t t, size_t nt, size_t nblocks) { return nblocks * t / nt; }
-
 }  // namespace
 
 void World::build_incidence() {
@@ -495,9 +493,19 @@ void World::build_incidence() {
 void World::split_sums(size_t threads) {
   const size_t n = particles.size(), np = pairs.size();
   const size_t nblocks = (np + kBlock - 1) / kBlock;
-  // Which thread's range holds pair k: the last t whose range starts at or before k.
+  if (pair_shares_.size() != threads) pair_shares_.assign(threads, 1.0 / double(threads));
+  loop_seconds_.assign(threads, 0.0);
+  // Thread t's range starts where the shares before it end (whole blocks).
+  split_block_start_.assign(threads + 1, nblocks);
+  double before = 0;
+  for (size_t t = 0; t < threads; ++t) {
+    split_block_start_[t] = std::min(nblocks, size_t(std::llround(before * double(nblocks))));
+    before += pair_shares_[t];
+  }
+  split_block_start_[0] = 0;
+  // Which thread's range holds pair k: the last t whose range starts at or before k (empty ranges skipped).
   std::vector<size_t> range_start(threads + 1);
-  for (size_t t = 0; t <= threads; ++t) range_start[t] = first_block(t, threads, nblocks) * kBlock;
+  for (size_t t = 0; t <= threads; ++t) range_start[t] = split_block_start_[t] * kBlock;
   auto owner = [&](size_t k) {
     return size_t(std::upper_bound(range_start.begin(), range_start.end() - 1, k) - range_start.begin()) - 1;
   };
@@ -517,6 +525,60 @@ void World::split_sums(size_t threads) {
     continued_flag_[p] = 1;
   }
   split_threads_ = threads;
+}
+
+void World::set_thread_shares(std::vector<double> shares) {
+  double total = 0;
+  for (double s : shares) {
+    if (!(s > 0) || !std::isfinite(s))
+      throw Error(fmt::format("a thread's share of the pair list must be > 0, not {}", s));
+    total += s;
+  }
+  if (shares.empty()) throw Error("set_thread_shares: no shares given");
+  for (double& s : shares) s /= total;
+  pair_shares_ = std::move(shares);
+  window_blocks_.clear(), window_seconds_.clear();  // a new window
+  split_threads_ = 0;  // split again before the next force evaluation
+}
+
+// After a force evaluation split among the team: the threads' speeds in the pair loop (blocks per second) over
+// the last kWindow evaluations set their shares of the next ones, so that the threads finish together. A window,
+// not one evaluation, because one evaluation's time carries interrupts and time slices given to other
+// processes. The split is redone only when a share would move by more than kResplit, because a re-split scans
+// every particle (split_sums).
+void World::balance_split() {
+  constexpr int kWindow = 16;        // evaluations measured before a decision
+  constexpr double kResplit = 0.02;  // re-split when a share would move by more than this
+  const size_t nt = split_threads_;
+  const size_t nblocks = split_block_start_.back();
+  if (nt < 2 || nblocks < 8 * nt) return;  // too few blocks to divide by speed
+  if (window_blocks_.size() != nt) window_blocks_.assign(nt, 0.0), window_seconds_.assign(nt, 0.0), window_count_ = 0;
+  for (size_t t = 0; t < nt; ++t) {
+    window_blocks_[t] += double(split_block_start_[t + 1] - split_block_start_[t]);
+    window_seconds_[t] += loop_seconds_[t];
+  }
+  if (++window_count_ < kWindow) return;
+  std::vector<double> speed(nt);
+  double total = 0;
+  for (size_t t = 0; t < nt; ++t)
+    total += speed[t] = window_seconds_[t] > 0 ? window_blocks_[t] / window_seconds_[t] : 0;
+  std::fill(window_blocks_.begin(), window_blocks_.end(), 0.0);
+  std::fill(window_seconds_.begin(), window_seconds_.end(), 0.0);
+  window_count_ = 0;
+  if (!(total > 0) || !std::isfinite(total)) return;
+  // No thread below a tenth of an even share: each keeps enough pairs for its speed to be measured.
+  const double floor_share = 0.1 / double(nt);
+  double largest_move = 0, sum = 0;
+  std::vector<double> shares(nt);
+  for (size_t t = 0; t < nt; ++t) sum += shares[t] = std::max(floor_share, speed[t] / total);
+  for (size_t t = 0; t < nt; ++t) {
+    shares[t] /= sum;
+    largest_move = std::max(largest_move, std::abs(shares[t] - pair_shares_[t]));
+  }
+  if (largest_move <= kResplit) return;
+  pair_shares_ = std::move(shares);
+  split_threads_ = 0;  // split again before the next force evaluation
+  ++pair_resplits_;
 }
 
 void World::compute_forces() {
@@ -550,7 +612,7 @@ void World::compute_forces() {
                        particle_incidence_start_.data(), particle_incidence_.data(),
                        wall_incidence_start_.data(), wall_incidence_.data(), xyz(P.force), xyz(P.torque)};
 
-  const size_t nblocks = (np + kBlock - 1) / kBlock;
+  bool shared_loop = false;  // the pair loop ran split among the team (so its times are worth balancing on)
   // A particle's weight is added once its sum is complete (the order of one thread's run).
   auto add_weight = [&](size_t p) { P.force[p] += P.mass[p] * settings.gravity; };
 #pragma omp parallel
@@ -571,9 +633,12 @@ void World::compute_forces() {
       }
     } else {
       // Each thread clears the sums it starts (no other thread adds to them before the barrier below).
+      const double started = omp_get_wtime();
       for (size_t p = 0; p < nparticles; ++p)
         if (first_owner_[p] == t) P.force[p].setZero(), P.torque[p].setZero();
-      pair_loop_share(mine, first_block(t, nt, nblocks), first_block(t + 1, nt, nblocks), np, g);
+      pair_loop_share(mine, split_block_start_[t], split_block_start_[t + 1], np, g);
+      loop_seconds_[t] = omp_get_wtime() - started;
+      if (t == 0) shared_loop = true;
       if (gravity)
         for (size_t p = 0; p < nparticles; ++p)
           if (first_owner_[p] == t && !continued_flag_[p]) add_weight(p);
@@ -594,6 +659,7 @@ void World::compute_forces() {
   }
   wall_sums(sums, walls.data(), nw);  // few contacts: serial
   accumulate_clump_forces();
+  if (shared_loop && balance_threads) balance_split();
 }
 
 }  // namespace creepdem

@@ -204,6 +204,19 @@ class World {
   // Virial stress of the particle system (Pa) over `volume`, tensile-positive convention; pressure = -trace/3.
   Mat3 virial_stress(double volume) const;
 
+  // On two or more threads, split the pair loop by the threads' measured speeds, so that a core slower than
+  // the others (shared, throttled) gets fewer pairs. The forces are the same whatever the split (forces.cpp).
+  // Not in Settings: it is not physics, and checkpoints store Settings as bytes.
+  bool balance_threads = true;
+  // The force loop's split among threads: each thread's fraction of the pair list (empty before the first
+  // split), and how often it has been re-split to follow the threads' speeds (balance_threads).
+  const std::vector<double>& thread_shares() const { return pair_shares_; }
+  uint64_t thread_resplits() const { return pair_resplits_; }
+  // Sets the fractions (one per thread, positive; normalised here) for the next force evaluation, e.g. to test
+  // that any split gives the same forces (with balance_threads off, they stay; shares of another count than the
+  // team's are replaced by an even split).
+  void set_thread_shares(std::vector<double> shares);
+
  private:
   std::vector<Vec3> build_pos_;       // particle positions at the last rebuild
   std::vector<Vec3> build_wall_pos_;  // wall points at the last rebuild
@@ -226,6 +239,14 @@ class World {
   std::vector<uint8_t> continued_flag_;
   size_t split_threads_ = 0;
   void split_sums(size_t threads);
+  // Each thread's range of the pair list, as first blocks (split_threads_ + 1 entries, the last the block
+  // count), made from pair_shares_ by split_sums. The shares follow the threads' speeds (blocks per second in
+  // the pair loop over a window of evaluations; loop_seconds_ the last evaluation's times): balance_split().
+  std::vector<size_t> split_block_start_;
+  std::vector<double> pair_shares_, loop_seconds_, window_blocks_, window_seconds_;
+  int window_count_ = 0;
+  uint64_t pair_resplits_ = 0;
+  void balance_split();
   bool needs_rebuild() const;
   void integrate_first_half();
   void integrate_second_half();
