@@ -10,6 +10,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "counting_sort.hpp"
+
 namespace creepdem {
 
 namespace {
@@ -91,22 +93,20 @@ void World::rebuild_pairs() {
   // distance test reads copied next to each other: a row of cells is one contiguous run of memory. The linked
   // list this replaces (a head per cell, a next per particle) spent most of the search waiting on the load of
   // the next index.
-  std::vector<int32_t> start(ncell + 1, 0), cidx(n);
+  std::vector<int32_t> start, cidx(n), by_cell;
 #pragma omp parallel for schedule(static)
   for (size_t p = 0; p < n; ++p)
     cidx[p] = int32_t((size_t(cell_of(P.pos[p], 2)) * nc[1] + cell_of(P.pos[p], 1)) * nc[0] + cell_of(P.pos[p], 0));
-  for (size_t p = 0; p < n; ++p) ++start[size_t(cidx[p]) + 1];
-  std::partial_sum(start.begin(), start.end(), start.begin());
+  counting_sort(cidx, ncell, start, by_cell);
   struct Member {
     double x, y, z, r;
     int32_t id, clump;
   };
   std::vector<Member> sorted(n);
-  {
-    std::vector<int32_t> fill(start.begin(), start.end() - 1);
-    for (size_t p = 0; p < n; ++p)
-      sorted[size_t(fill[size_t(cidx[p])]++)] = {P.pos[p][0], P.pos[p][1], P.pos[p][2], P.radius[p], int32_t(p),
-                                                 P.clump[p]};
+#pragma omp parallel for schedule(static)
+  for (size_t e = 0; e < n; ++e) {
+    const size_t p = size_t(by_cell[e]);
+    sorted[e] = {P.pos[p][0], P.pos[p][1], P.pos[p][2], P.radius[p], int32_t(p), P.clump[p]};
   }
   const Vec3 L = box.length();
   // Candidates: every particle's own (i = p), sorted by partner. Particles are split into chunks of consecutive

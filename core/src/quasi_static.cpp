@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "amg_preconditioner.hpp"
+#include "counting_sort.hpp"
 
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
@@ -188,20 +189,15 @@ const Eigen::SparseMatrix<double>& QuasiStaticSolver::assemble(Eigen::Index n) {
   assembly_rows_.resize(size_t(m)), assembly_cols_.resize(size_t(m));
   const size_t nnz = size_t(assembled_.nonZeros());
   std::vector<int32_t> slot(static_cast<size_t>(m));
-  entry_start_.assign(nnz + 1, 0);
   const int* outer = assembled_.outerIndexPtr();
   const int* inner = assembled_.innerIndexPtr();
   for (size_t t = 0; t < size_t(m); ++t) {
     const int r = trip[t].row(), c = trip[t].col();
     slot[t] = int32_t(std::lower_bound(inner + outer[c], inner + outer[c + 1], r) - inner);
     assembly_rows_[t] = r, assembly_cols_[t] = c;
-    ++entry_start_[size_t(slot[t]) + 1];
   }
-  for (size_t e = 0; e < nnz; ++e) entry_start_[e + 1] += entry_start_[e];
   // Each entry's triplets in list order (a stable counting sort by entry).
-  entry_triplets_.resize(size_t(m));
-  std::vector<int32_t> next(entry_start_.begin(), entry_start_.end() - 1);
-  for (size_t t = 0; t < size_t(m); ++t) entry_triplets_[size_t(next[size_t(slot[t])]++)] = int32_t(t);
+  counting_sort(slot, nnz, entry_start_, entry_triplets_);
   return assembled_;
 }
 
