@@ -5,9 +5,9 @@
 //    positions, velocities, spins, clump states and wall forces after 600 steps;
 //  - the 2- and 3-thread runs really split particles' sums between threads (the continued sums are exercised);
 //  - the sums are the forces: every particle's force equals its pairs' forces added up directly (to rounding);
-//  - the pair list split unevenly among the threads (as the balance to the threads' speeds splits it) gives the
-//    same run, and the balance gives a thread twice as slow per pair half the other's share, and does not
-//    re-split on a few percent of timing noise.
+//  - the pair list split unevenly among the threads (as the balance to the threads' speeds splits it), with the
+//    threads out of work taking over blocks of the others' ranges, gives the same run; the balance gives a thread
+//    twice as slow per pair half the other's share, and does not re-split on a few percent of timing noise.
 #define BOOST_TEST_MODULE thread_independence
 #include <boost/test/unit_test.hpp>
 #include <creepdem/errors.hpp>
@@ -27,8 +27,10 @@ struct WorldTestAccess {
   static void balance(World& w, const std::vector<double>& seconds_per_block, double noise = 1) {
     const size_t nt = seconds_per_block.size();
     if (w.split_threads_ != nt) w.split_sums(nt);
-    for (size_t t = 0; t < nt; ++t)
-      w.loop_seconds_[t] = noise * seconds_per_block[t] * double(w.split_block_start_[t + 1] - w.split_block_start_[t]);
+    for (size_t t = 0; t < nt; ++t) {  // each thread ran its own range (no tail blocks taken over)
+      w.loop_blocks_[t] = double(w.split_block_start_[t + 1] - w.split_block_start_[t]);
+      w.loop_seconds_[t] = noise * seconds_per_block[t] * w.loop_blocks_[t];
+    }
     w.balance_split();
     if (w.split_threads_ != nt) w.split_sums(nt);
   }
@@ -45,6 +47,7 @@ struct Settled {
   std::vector<Vec3> pos, vel, omega, clump_pos, wall_force;
   uint64_t rebuilds = 0;
   size_t continued = 0;
+  uint64_t taken_over = 0;  // blocks a thread took from another's range
 };
 
 World settling_box(const LoadedPlugin& linear) {
@@ -92,7 +95,7 @@ Settled settle(const LoadedPlugin& linear, int threads, const std::vector<double
   if (!shares.empty()) w.balance_threads = false, w.set_thread_shares(shares);
   w.run(600);
   Settled s{w.particles.pos, w.particles.vel, w.particles.omega, {}, {}, w.neighbor_builds,
-            WorldTestAccess::continued_sums(w)};
+            WorldTestAccess::continued_sums(w), w.blocks_taken_over()};
   for (const auto& c : w.clumps) s.clump_pos.push_back(c.pos);
   for (const auto& x : w.walls) s.wall_force.push_back(x.force);
   return s;
@@ -176,29 +179,68 @@ BOOST_AUTO_TEST_CASE(any_split_of_the_pair_list_gives_the_same_run) {
   for (const auto& shares : splits) {
     const Settled many = settle(linear_plugin(), int(shares.size()), shares);
     BOOST_TEST_MESSAGE(shares.size() << " threads, first share " << shares[0] << ": " << many.continued
-                                     << " particles' sums continued after the pair loop");
+                                     << " particles' sums continued after the pair loop, " << many.taken_over
+                                     << " blocks taken over from another thread's range");
+    // A thread with a small range runs out of work first and takes over blocks (which and how many depends on
+    // the timing; the result may not).
+    BOOST_TEST(many.taken_over > 0u);
     check_same_run(many, one);
+  }
+}
+
+// A cubic lattice of 4,096 touching spheres, shaken: a pair list of some hundreds of blocks to split.
+World shaken_lattice(const LoadedPlugin& linear) {
+  World w = settling_box(linear);
+  w.particles = Particles{}, w.clumps.clear(), w.walls.clear();
+  w.settings.gravity = Vec3::Zero();
+  const double r = 0.1e-3;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> speed(0, 0.01);
+  for (int a = 0; a < 16; ++a)
+    for (int b = 0; b < 16; ++b)
+      for (int c = 0; c < 16; ++c) {
+        const int p = w.particles.add_sphere(1.9 * r * Vec3(a + 1, b + 1, c + 1), r, kDensity, kAggregate);
+        w.particles.vel[size_t(p)] = Vec3(speed(rng), speed(rng), speed(rng));
+      }
+  w.invalidate_pairs();
+  return w;
+}
+
+// Positions and spins after 100 steps of the shaken lattice on `threads` threads (shares: as in settle).
+std::pair<std::vector<Vec3>, std::vector<Vec3>> shake(int threads, const std::vector<double>& shares = {}) {
+  omp_set_num_threads(threads);
+  World w = shaken_lattice(linear_plugin());
+  if (!shares.empty()) w.balance_threads = false, w.set_thread_shares(shares);
+  w.run(100);
+  BOOST_TEST_MESSAGE(threads << " threads: " << WorldTestAccess::continued_sums(w) << " of " << w.particles.size()
+                             << " particles' sums continued after the pair loop, " << w.pairs.size() << " pairs, "
+                             << w.blocks_taken_over() << " blocks taken over");
+  if (shares.size() > 1 && shares[0] < 0.5) BOOST_TEST(w.blocks_taken_over() > 0u);
+  return {w.particles.pos, w.particles.omega};
+}
+
+BOOST_AUTO_TEST_CASE(a_large_pair_list_split_any_way_gives_the_same_run) {
+  const auto one = shake(1);
+  for (const auto& shares : std::vector<std::vector<double>>{{}, {0.3, 0.7}, {0.5, 0.2, 0.3}}) {
+    const auto many = shake(shares.empty() ? 2 : int(shares.size()), shares);
+    BOOST_TEST(same_bits(many.first, one.first));
+    BOOST_TEST(same_bits(many.second, one.second));
   }
 }
 
 BOOST_AUTO_TEST_CASE(the_split_follows_the_threads_speeds) {
   omp_set_num_threads(2);
-  // A cubic lattice of touching spheres: a pair list of some hundreds of blocks to split.
-  World w = settling_box(linear_plugin());
-  w.particles = Particles{}, w.clumps.clear(), w.walls.clear();
-  const double r = 0.1e-3;
-  for (int a = 0; a < 16; ++a)
-    for (int b = 0; b < 16; ++b)
-      for (int c = 0; c < 16; ++c) w.particles.add_sphere(1.9 * r * Vec3(a + 1, b + 1, c + 1), r, kDensity, kAggregate);
-  w.invalidate_pairs();
+  World w = shaken_lattice(linear_plugin());
   w.compute_forces();
+  w.set_thread_shares({1, 1});  // an even split and a fresh window (not the timing of the evaluation above)
   BOOST_TEST_MESSAGE(w.pairs.size() << " pairs");
   BOOST_REQUIRE(w.pairs.size() > 10000u);
   // Thread 1 twice as slow per block: the shares go to 2/3 and 1/3, and stay there.
   for (int e = 0; e < 40; ++e) WorldTestAccess::balance(w, {1e-6, 2e-6});
   BOOST_REQUIRE(w.thread_shares().size() == 2u);
-  BOOST_TEST(w.thread_shares()[0] == 2.0 / 3.0, boost::test_tools::tolerance(0.03));
-  BOOST_TEST(w.thread_shares()[1] == 1.0 / 3.0, boost::test_tools::tolerance(0.06));
+  // (within the 0.02 a share may move before the split is redone)
+  BOOST_TEST(w.thread_shares()[0] == 2.0 / 3.0, boost::test_tools::tolerance(0.035));
+  BOOST_TEST(w.thread_shares()[1] == 1.0 / 3.0, boost::test_tools::tolerance(0.07));
   const uint64_t resplits = w.thread_resplits();
   BOOST_TEST_MESSAGE(resplits << " re-splits to reach shares " << w.thread_shares()[0] << ", " << w.thread_shares()[1]);
   BOOST_TEST(resplits >= 1u);

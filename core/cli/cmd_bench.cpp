@@ -20,7 +20,7 @@ struct BenchArgs {
   uint64_t steps = 5000;
   int threads = 0;
   uint64_t sample_every = 0;
-  bool json = false, per_contact_law = false, even_split = false;
+  bool json = false, per_contact_law = false, static_split = false;
 };
 
 // "0.58 0.42" (or "-" on one thread).
@@ -41,7 +41,8 @@ void print_text(const HookeBoxResult& r) {
   fmt::print("pairs in list (end)    {}\n", r.pairs);
   fmt::print("neighbor builds        {}\n", r.neighbor_builds);
   fmt::print("wall (step loop)       {:.3f} s  (CPU {:.3f} s, all threads)\n", r.wall_s, r.cpu_s);
-  fmt::print("pair-loop shares       {}  ({} re-splits)\n", shares_text(r.thread_shares), r.thread_resplits);
+  fmt::print("pair-loop shares       {}  ({} re-splits, {} blocks taken over)\n", shares_text(r.thread_shares),
+             r.thread_resplits, r.blocks_taken_over);
   fmt::print("particle-steps/s       {:.4g}\n", r.particle_steps_per_s);
   fmt::print("contact updates/s      {:.4g}\n", r.contact_updates_per_s);
   fmt::print("bytes per particle     {:.0f}\n", r.bytes_per_particle);
@@ -54,11 +55,12 @@ void print_json(const HookeBoxResult& r) {
              "\"neighbor_builds\": {}, \"bytes_per_particle\": {:.1f}, \"bytes_per_contact\": {:.1f}, "
              "\"bytes_per_pair\": {:.1f}, \"pairs\": {}, \"contacts_first\": {}, \"contacts_last\": {}, "
              "\"pressure_step0_pa\": {}, \"pzz_pa\": {}, \"kinetic_energy_j\": {}, \"cpu_s\": {:.6f}, "
-             "\"thread_shares\": [{}], \"thread_resplits\": {}}}\n",
+             "\"thread_shares\": [{}], \"thread_resplits\": {}, \"blocks_taken_over\": {}}}\n",
              r.particles, r.contacts_mean, r.last.pressure, r.wall_s, r.particle_steps_per_s,
              r.contact_updates_per_s, r.steps, r.threads, r.neighbor_builds, r.bytes_per_particle,
              r.bytes_per_contact, r.bytes_per_pair, r.pairs, r.first.contacts, r.last.contacts, r.first.pressure,
-             r.last.pzz, r.last.kinetic_energy, r.cpu_s, fmt::join(r.thread_shares, ", "), r.thread_resplits);
+             r.last.pzz, r.last.kinetic_energy, r.cpu_s, fmt::join(r.thread_shares, ", "), r.thread_resplits,
+             r.blocks_taken_over);
 }
 }  // namespace
 
@@ -107,9 +109,9 @@ std::function<int()> add_bench_command(CLI::App& app, const Common& common) {
   hb->add_flag("--per-contact-law", args->per_contact_law,
                "call the contact law once per contact (as for a plugin of ABI 1.0), not once per block: what the "
                "batched call gains");
-  hb->add_flag("--even-split", args->even_split,
-               "split the pair loop evenly among threads instead of by their measured speeds: what the balance "
-               "gains (the forces are the same)");
+  hb->add_flag("--static-split", args->static_split,
+               "split the pair loop evenly among threads, each running its own range only, instead of by their "
+               "measured speeds with idle threads taking over blocks: what the balance gains (same forces)");
   return [args, &common, bonded_block = bonded_block, run_bonded = run_bonded]() -> int {
     if (bonded_block->parsed()) return run_bonded();
     HookeBoxOptions o;
@@ -118,7 +120,7 @@ std::function<int()> add_bench_command(CLI::App& app, const Common& common) {
     o.steps = args->steps;
     o.threads = args->threads;
     o.batched_law = !args->per_contact_law;
-    o.balance_threads = !args->even_split;
+    o.balance_threads = !args->static_split;
     o.sample_every = args->json ? 0 : args->sample_every;
     auto trace = [](const HookeBoxSample& s) {
       fmt::print("step {:>7}  pressure {:.4f} Pa  pzz {:.4f} Pa  contacts {}  ke {:.9g} J\n", s.step, s.pressure,

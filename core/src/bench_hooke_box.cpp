@@ -114,7 +114,7 @@ HookeBoxResult run_hooke_box(const HookeBoxOptions& o, const std::function<void(
   w.settings.rotation = true;  // nve/sphere
   w.settings.gravity = Vec3::Zero();
   w.settings.local_damping = 0;
-  w.balance_threads = o.balance_threads;
+  w.balance_threads = w.share_blocks = o.balance_threads;
 
   const double lo0 = w.box.lo[2], hi0 = w.box.hi[2];
   auto volume = [&] { return w.box.length().prod(); };
@@ -170,6 +170,7 @@ HookeBoxResult run_hooke_box(const HookeBoxOptions& o, const std::function<void(
   r.neighbor_builds = w.neighbor_builds - builds0;
   r.thread_shares = w.thread_shares();
   r.thread_resplits = w.thread_resplits();
+  r.blocks_taken_over = w.blocks_taken_over();
   if (r.wall_s > 0) {
     r.particle_steps_per_s = double(r.particles) * double(r.steps) / r.wall_s;
     r.contact_updates_per_s = r.contacts_mean * double(r.steps) / r.wall_s;

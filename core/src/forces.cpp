@@ -21,7 +21,9 @@
 // walls' sums are taken after the loop the same way. So the forces, and every explicit run, are the same to the
 // bit at any thread count. (Private per-thread sums added up after the loop made the forces, and so a specimen's
 // packing, depend on the thread count.) Since any split gives the same sums, the ranges are sized by the threads'
-// measured speeds (balance_split), so that a thread on a slower or shared core gets fewer pairs.
+// measured speeds (balance_split), so that a thread on a slower or shared core gets fewer pairs; and a thread out
+// of work takes blocks from the back of another's range, storing their pairs' forces for that range's thread to
+// add in pair order (BlockRange, apply_stored), so that a thread slowed down within one evaluation holds no one up.
 //
 // The kernel reads raw arrays copied into locals (PairKernel) and works on plain 3-vectors held in registers:
 // the contact law is an opaque call, after which the compiler must otherwise reload everything it cannot
@@ -32,6 +34,9 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
+#include <memory>
+#include <thread>
 #include <cmath>
 
 namespace creepdem {
@@ -66,6 +71,45 @@ inline void small_angle_cos_sin(double x, double& c, double& s) {
 
 // Pairs per block: the block's geometry stays in L1.
 constexpr size_t kBlock = 64;
+
+// On two or more threads: blocks a thread takes at once from the front of its own range, and continued sums
+// handed out at once after the loop.
+constexpr size_t kOwnChunk = 4, kContinuedChunk = 32;
+// The thread number of a kernel whose pairs are in no thread's sums (blocks taken from another thread's range):
+// first_owner never equals it.
+constexpr uint32_t kNoThread = UINT32_MAX;
+
+// A spinning thread's hint to the processor (x86: PAUSE), while another thread finishes a block.
+inline void pause() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+// One thread's range of the pair list during a force evaluation, as a double-ended queue of blocks: its thread
+// takes blocks from the front; a thread out of work takes them from the back, one at a time. The front and back
+// are one atomic word, so every block is taken exactly once.
+struct alignas(64) BlockRange {
+  std::atomic<uint64_t> ends{0};  // front (low 32 bits) and back (high 32 bits), block indices
+
+  void reset(size_t front, size_t back) {
+    ends.store(uint64_t(front) | uint64_t(back) << 32, std::memory_order_relaxed);
+  }
+  // Takes up to `count` blocks from the front, or one from the back: [first, first + taken); false when empty.
+  bool take(bool from_back, size_t count, size_t& first, size_t& taken) {
+    uint64_t v = ends.load(std::memory_order_relaxed);
+    for (;;) {
+      const uint64_t f = v & 0xffffffffu, b = v >> 32;
+      if (f >= b) return false;
+      taken = from_back ? 1 : std::min<uint64_t>(count, b - f);
+      first = from_back ? b - 1 : f;
+      const uint64_t next = from_back ? (f | (b - 1) << 32) : ((f + taken) | b << 32);
+      if (ends.compare_exchange_weak(v, next, std::memory_order_relaxed)) return true;
+    }
+  }
+  // Where the blocks others took begin, once the range is empty (front = back).
+  size_t taken_from() const { return size_t(ends.load(std::memory_order_relaxed) >> 32); }
+};
 
 // Tangent history vectors waiting to be turned (pass 4), as arrays of x, y and z so that the turning vectorises.
 // Each is kept in the current tangent plane with its length unchanged (the contact frame has rotated, the stored
@@ -367,6 +411,27 @@ struct PairKernel {
       }
     }
   }
+
+  // Pass 6 for pairs [k0, k1) that another thread has been through (it stored their forces): what apply() adds,
+  // from the stored forces, in pair order. A pair that was not a contact this step (apart, a broken bond, no
+  // model) is not active and adds nothing, as in apply().
+  void apply_stored(size_t k0, size_t k1) const {
+    for (size_t k = k0; k < k1; ++k) {
+      if (!(flags[k] & kActive)) continue;
+      const int32_t i = pi[k], j = pj[k];
+      const V3 n = load(normal + 3 * k), s = load(fs + 3 * k);
+      const double ov = overlap[k];
+      const V3 fi = pair_force_on_i(fn[k], n, s);
+      if (first_owner[i] == thread) {
+        add_to(F + 3 * size_t(i), fi);
+        add_to(T + 3 * size_t(i), pair_torque(radius[i], ov, n, s));
+      }
+      if (j >= 0 && first_owner[j] == thread) {
+        subtract_from(F + 3 * size_t(j), fi);
+        add_to(T + 3 * size_t(j), pair_torque(radius[j], ov, n, s));
+      }
+    }
+  }
 };
 
 // What the sums after the pair loop read: the pairs' forces as the pair loop stored them, and the World's
@@ -450,6 +515,11 @@ void pair_loop_share(const PairKernel& kernel, size_t b0, size_t b1, size_t np, 
 }
 
 CREEPDEM_KERNEL_CLONES
+void pair_loop_stored(const PairKernel& kernel, size_t b0, size_t b1, size_t np) {
+  kernel.apply_stored(b0 * kBlock, std::min(np, b1 * kBlock));
+}
+
+CREEPDEM_KERNEL_CLONES
 void continued_particles(const ForceSums& sums, const uint32_t* list, const uint32_t* from, size_t r0, size_t r1) {
   for (size_t r = r0; r < r1; ++r) sums.particle(list[r], from[r]);
 }
@@ -495,6 +565,7 @@ void World::split_sums(size_t threads) {
   const size_t nblocks = (np + kBlock - 1) / kBlock;
   if (pair_shares_.size() != threads) pair_shares_.assign(threads, 1.0 / double(threads));
   loop_seconds_.assign(threads, 0.0);
+  loop_blocks_.assign(threads, 0.0);
   // Thread t's range starts where the shares before it end (whole blocks).
   split_block_start_.assign(threads + 1, nblocks);
   double before = 0;
@@ -554,7 +625,7 @@ void World::balance_split() {
   if (nt < 2 || nblocks < 8 * nt) return;  // too few blocks to divide by speed
   if (window_blocks_.size() != nt) window_blocks_.assign(nt, 0.0), window_seconds_.assign(nt, 0.0), window_count_ = 0;
   for (size_t t = 0; t < nt; ++t) {
-    window_blocks_[t] += double(split_block_start_[t + 1] - split_block_start_[t]);
+    window_blocks_[t] += loop_blocks_[t];
     window_seconds_[t] += loop_seconds_[t];
   }
   if (++window_count_ < kWindow) return;
@@ -613,6 +684,14 @@ void World::compute_forces() {
                        wall_incidence_start_.data(), wall_incidence_.data(), xyz(P.force), xyz(P.torque)};
 
   bool shared_loop = false;  // the pair loop ran split among the team (so its times are worth balancing on)
+  // The threads' ranges as queues, each block's "stored by another thread" flag, the continued sums' pool.
+  const size_t nblocks = (np + kBlock - 1) / kBlock, nranges = split_threads_;
+  std::unique_ptr<BlockRange[]> ranges(new BlockRange[std::max<size_t>(1, nranges)]);
+  std::unique_ptr<std::atomic<uint8_t>[]> stored(new std::atomic<uint8_t>[nblocks + 1]);
+  for (size_t t = 0; t < nranges; ++t) ranges[t].reset(split_block_start_[t], split_block_start_[t + 1]);
+  for (size_t b = 0; b < nblocks; ++b) stored[b].store(0, std::memory_order_relaxed);
+  std::atomic<size_t> next_continued{0};
+  std::atomic<uint64_t> blocks_taken_over{0};
   // A particle's weight is added once its sum is complete (the order of one thread's run).
   auto add_weight = [&](size_t p) { P.force[p] += P.mass[p] * settings.gravity; };
 #pragma omp parallel
@@ -632,21 +711,48 @@ void World::compute_forces() {
           for (size_t p = 0; p < nparticles; ++p) add_weight(p);
       }
     } else {
-      // Each thread clears the sums it starts (no other thread adds to them before the barrier below).
+      // Each thread clears the sums it starts (no other thread adds to them before the barrier below) and runs
+      // its range from the front. Out of work, it takes blocks from the back of the others' ranges, storing their
+      // pairs' forces only; then it adds, in pair order, what the others stored from the back of its own range.
+      // So a thread slowed down for a while (another process on its core) leaves its work to the others, and
+      // every sum is still the chain of its pairs in pair order.
       const double started = omp_get_wtime();
       for (size_t p = 0; p < nparticles; ++p)
         if (first_owner_[p] == t) P.force[p].setZero(), P.torque[p].setZero();
-      pair_loop_share(mine, split_block_start_[t], split_block_start_[t + 1], np, g);
+      size_t first, taken, blocks = 0;
+      for (; ranges[t].take(false, kOwnChunk, first, taken); blocks += taken)
+        pair_loop_share(mine, first, first + taken, np, g);
+      PairKernel stores_only = kernel;  // another range's pairs are in no sum of this thread's
+      stores_only.thread = kNoThread;
+      size_t taken_over = 0;
+      for (size_t d = 1; d < nt && share_blocks; ++d)
+        for (BlockRange& other = ranges[(t + d) % nt]; other.take(true, 1, first, taken); ++taken_over) {
+          pair_loop_share(stores_only, first, first + 1, np, g);
+          stored[first].store(1, std::memory_order_release);
+        }
       loop_seconds_[t] = omp_get_wtime() - started;
+      loop_blocks_[t] = double(blocks + taken_over);
+      if (taken_over) blocks_taken_over.fetch_add(taken_over, std::memory_order_relaxed);
+      for (size_t b = ranges[t].taken_from(); b < split_block_start_[t + 1]; ++b) {
+        // Another thread is on it (microseconds), unless it lost its core: then this one yields after a while.
+        for (int spins = 0; !stored[b].load(std::memory_order_acquire); ++spins)
+          if (spins < 1000) pause();
+          else std::this_thread::yield();
+        pair_loop_stored(mine, b, b + 1, np);
+      }
       if (t == 0) shared_loop = true;
       if (gravity)
         for (size_t p = 0; p < nparticles; ++p)
           if (first_owner_[p] == t && !continued_flag_[p]) add_weight(p);
 #pragma omp barrier
-      const size_t nc = continued_.size(), r0 = nc * t / nt, r1 = nc * (t + 1) / nt;
-      continued_particles(sums, continued_.data(), continued_from_.data(), r0, r1);
-      if (gravity)
-        for (size_t r = r0; r < r1; ++r) add_weight(continued_[r]);
+      // The continued sums, a chunk at a time to whichever thread is free (each particle's chain is its own).
+      const size_t nc = continued_.size();
+      for (size_t r0; (r0 = next_continued.fetch_add(kContinuedChunk, std::memory_order_relaxed)) < nc;) {
+        const size_t r1 = std::min(nc, r0 + kContinuedChunk);
+        continued_particles(sums, continued_.data(), continued_from_.data(), r0, r1);
+        if (gravity)
+          for (size_t r = r0; r < r1; ++r) add_weight(continued_[r]);
+      }
     }
   }
   if (unassigned) {
@@ -659,6 +765,7 @@ void World::compute_forces() {
   }
   wall_sums(sums, walls.data(), nw);  // few contacts: serial
   accumulate_clump_forces();
+  blocks_taken_over_ += blocks_taken_over.load();
   if (shared_loop && balance_threads) balance_split();
 }
 

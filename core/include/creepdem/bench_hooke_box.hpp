@@ -36,7 +36,9 @@ struct HookeBoxOptions {
   double strain_rate = -1.0;    // 1/s, true strain rate of the z length
   double skin = 1e-4;           // m, LAMMPS' `neighbor 0.1e-3 bin`
   bool batched_law = true;      // false: the law called once per contact, as for a plugin of ABI 1.0
-  bool balance_threads = true;  // false: the pair loop split evenly among threads (World::balance_threads)
+  // false: the pair loop split evenly among threads, each running its own range only, as before 2026-12-20
+  // (World::balance_threads and World::share_blocks)
+  bool balance_threads = true;
 };
 
 // One diagnostic point, measured as LAMMPS' thermo output at the end of a step.
@@ -65,6 +67,7 @@ struct HookeBoxResult {
   double bytes_per_contact = 0;      // pair-list storage per contact (pairs / contacts * bytes_per_pair)
   std::vector<double> thread_shares;  // each thread's fraction of the pair loop at the end (empty: one thread)
   uint64_t thread_resplits = 0;       // times the pair loop was re-split to follow the threads' speeds
+  uint64_t blocks_taken_over = 0;     // blocks of pairs a thread took from another's range
 };
 
 // Runs the benchmark. Throws creepdem::Error on a bad packing file or a missing plugin.

@@ -208,10 +208,16 @@ class World {
   // the others (shared, throttled) gets fewer pairs. The forces are the same whatever the split (forces.cpp).
   // Not in Settings: it is not physics, and checkpoints store Settings as bytes.
   bool balance_threads = true;
+  // On two or more threads, a thread out of work takes blocks of pairs from the back of the others' ranges, so
+  // that a thread slowed down within a force evaluation (another process on its core) leaves work to the others.
+  // Same forces either way.
+  bool share_blocks = true;
   // The force loop's split among threads: each thread's fraction of the pair list (empty before the first
   // split), and how often it has been re-split to follow the threads' speeds (balance_threads).
   const std::vector<double>& thread_shares() const { return pair_shares_; }
   uint64_t thread_resplits() const { return pair_resplits_; }
+  // Blocks of 64 pairs a thread took from another's range so far (share_blocks).
+  uint64_t blocks_taken_over() const { return blocks_taken_over_; }
   // Sets the fractions (one per thread, positive; normalised here) for the next force evaluation, e.g. to test
   // that any split gives the same forces (with balance_threads off, they stay; shares of another count than the
   // team's are replaced by an even split).
@@ -241,11 +247,12 @@ class World {
   void split_sums(size_t threads);
   // Each thread's range of the pair list, as first blocks (split_threads_ + 1 entries, the last the block
   // count), made from pair_shares_ by split_sums. The shares follow the threads' speeds (blocks per second in
-  // the pair loop over a window of evaluations; loop_seconds_ the last evaluation's times): balance_split().
+  // the pair loop over a window of evaluations; loop_seconds_ and loop_blocks_ the last evaluation's times and
+  // blocks, its own and those taken from others' ranges): balance_split().
   std::vector<size_t> split_block_start_;
-  std::vector<double> pair_shares_, loop_seconds_, window_blocks_, window_seconds_;
+  std::vector<double> pair_shares_, loop_seconds_, loop_blocks_, window_blocks_, window_seconds_;
   int window_count_ = 0;
-  uint64_t pair_resplits_ = 0;
+  uint64_t pair_resplits_ = 0, blocks_taken_over_ = 0;
   void balance_split();
   bool needs_rebuild() const;
   void integrate_first_half();
