@@ -2,7 +2,8 @@
 # Wall times of the studies on this machine, as a Markdown section for bench/README.md: creep_validation
 # quasi-static at quick and default fidelity on 1 and 2 threads, explicit (mass-scaled) at quick on 1 thread (the
 # default fixed 0.5 s hold steps, and the converged settings: growing hold steps, dt_growth 3e-5, and a ramp of
-# 50,000 steps; one run, ~100 s) and the same two at default fidelity on 2 threads (one run each, ~7 min), with
+# 50,000 steps; one run, ~100 s) and the same two at default fidelity on 2 threads (one run each, ~17 min: there
+# the growing steps converge at dt_growth 1e-5; at 3e-5 the inertia guard warns and the curve dips 1.14%), with
 # their strain against the quasi-static curve, and pipelines/paper.yaml at default with and without --jobs.
 # (creep_validation at full fidelity takes over an hour and is measured by hand: bench/README.md.)
 #
@@ -67,11 +68,10 @@ converged="quick, explicit dt_growth 3e-5, ramp 50000 steps"
 reps_all=$reps reps=1
 row "$converged" 1 --fidelity quick --set stages.loading.integrator=dynamic --set stages.loading.dt_growth=3e-5 \
   --set stages.loading.dt=5s --set stages.loading.ramp_steps=50000
-# The same two at default fidelity, on 2 threads (compared with the 2-thread quasi-static run: the specimen
-# depends on the thread count).
-converged_default="default, explicit dt_growth 3e-5, ramp 50000 steps"
+# The same two at default fidelity, on 2 threads (against the 2-thread quasi-static run, which is the 1-thread one).
+converged_default="default, explicit dt_growth 1e-5, ramp 50000 steps"
 row "default, explicit dt 0.5 s" 2 --set stages.loading.integrator=dynamic
-row "$converged_default" 2 --set stages.loading.integrator=dynamic --set stages.loading.dt_growth=3e-5 \
+row "$converged_default" 2 --set stages.loading.integrator=dynamic --set stages.loading.dt_growth=1e-5 \
   --set stages.loading.dt=5s --set stages.loading.ramp_steps=50000
 reps=$reps_all
 echo
