@@ -398,17 +398,23 @@ struct PairKernel {
       store(fs + 3 * k, s);
       store(normal + 3 * k, n);
 
-      // Force on i: -fn n + fs; on j the opposite. Torques about each centre, with the lever arms of the
-      // relative velocity (the radius less half the overlap: energy-consistent).
-      const V3 fi = pair_force_on_i(out.normal_force, n, s);
-      if (kSole || first_owner[i] == thread) {
-        add_to(F + 3 * size_t(i), fi);
-        add_to(T + 3 * size_t(i), pair_torque(radius[i], ov, n, s));
-      }
-      if (j >= 0 && (kSole || first_owner[j] == thread)) {
-        subtract_from(F + 3 * size_t(j), fi);
-        add_to(T + 3 * size_t(j), pair_torque(radius[j], ov, n, s));
-      }
+      add_to_sums<kSole>(i, j, out.normal_force, n, s, ov);
+    }
+  }
+
+  // A contact's force on i (-fn n + fs; on j the opposite) and its torques about each centre, with the lever
+  // arms of the relative velocity (the radius less half the overlap: energy-consistent), added to the sums of the
+  // sides whose first pair this thread holds (kSole: every side).
+  template <bool kSole>
+  void add_to_sums(int32_t i, int32_t j, double normal_force, V3 n, V3 s, double ov) const {
+    const V3 fi = pair_force_on_i(normal_force, n, s);
+    if (kSole || first_owner[i] == thread) {
+      add_to(F + 3 * size_t(i), fi);
+      add_to(T + 3 * size_t(i), pair_torque(radius[i], ov, n, s));
+    }
+    if (j >= 0 && (kSole || first_owner[j] == thread)) {
+      subtract_from(F + 3 * size_t(j), fi);
+      add_to(T + 3 * size_t(j), pair_torque(radius[j], ov, n, s));
     }
   }
 
@@ -417,19 +423,8 @@ struct PairKernel {
   // model) is not active and adds nothing, as in apply().
   void apply_stored(size_t k0, size_t k1) const {
     for (size_t k = k0; k < k1; ++k) {
-      if (!(flags[k] & kActive)) continue;
-      const int32_t i = pi[k], j = pj[k];
-      const V3 n = load(normal + 3 * k), s = load(fs + 3 * k);
-      const double ov = overlap[k];
-      const V3 fi = pair_force_on_i(fn[k], n, s);
-      if (first_owner[i] == thread) {
-        add_to(F + 3 * size_t(i), fi);
-        add_to(T + 3 * size_t(i), pair_torque(radius[i], ov, n, s));
-      }
-      if (j >= 0 && first_owner[j] == thread) {
-        subtract_from(F + 3 * size_t(j), fi);
-        add_to(T + 3 * size_t(j), pair_torque(radius[j], ov, n, s));
-      }
+      if (flags[k] & kActive)
+        add_to_sums<false>(pi[k], pj[k], fn[k], load(normal + 3 * k), load(fs + 3 * k), overlap[k]);
     }
   }
 };
@@ -684,10 +679,11 @@ void World::compute_forces() {
                        wall_incidence_start_.data(), wall_incidence_.data(), xyz(P.force), xyz(P.torque)};
 
   bool shared_loop = false;  // the pair loop ran split among the team (so its times are worth balancing on)
-  // The threads' ranges as queues, each block's "stored by another thread" flag, the continued sums' pool.
-  const size_t nblocks = (np + kBlock - 1) / kBlock, nranges = split_threads_;
-  std::unique_ptr<BlockRange[]> ranges(new BlockRange[std::max<size_t>(1, nranges)]);
-  std::unique_ptr<std::atomic<uint8_t>[]> stored(new std::atomic<uint8_t>[nblocks + 1]);
+  // On a split among threads: their ranges as queues and each block's "stored by another thread" flag (none on
+  // one thread, which needs neither); the continued sums' pool.
+  const size_t nranges = team > 1 ? split_threads_ : 0, nblocks = nranges ? (np + kBlock - 1) / kBlock : 0;
+  std::unique_ptr<BlockRange[]> ranges(nranges ? new BlockRange[nranges] : nullptr);
+  std::unique_ptr<std::atomic<uint8_t>[]> stored(nranges ? new std::atomic<uint8_t>[nblocks] : nullptr);
   for (size_t t = 0; t < nranges; ++t) ranges[t].reset(split_block_start_[t], split_block_start_[t + 1]);
   for (size_t b = 0; b < nblocks; ++b) stored[b].store(0, std::memory_order_relaxed);
   std::atomic<size_t> next_continued{0};
