@@ -159,6 +159,10 @@ struct TangentTurns {
 
 // The geometry pass's output for one block: the contacts (with normal and overlap) and the other pairs.
 struct BlockGeometry {
+  // Pass 1's working arrays: each pair's separation (then normal), sum of radii and overlap.
+  struct Separations {
+    double x[kBlock], y[kBlock], z[kBlock], reach[kBlock], overlap[kBlock];
+  } apart;
   uint32_t contact[kBlock];
   V3 normal[kBlock];
   double overlap[kBlock];
@@ -185,10 +189,9 @@ inline V3 pair_torque(double radius, double overlap, V3 n, V3 s) { return cross(
 // The World's arrays as the force loop reads and writes them.
 struct PairKernel {
   // particles
-  const double *x, *v, *w, *radius, *mass;
-  const int32_t* clump;
+  const double *x, *v, *w, *radius;
+  const double* body_mass;  // a clump member's is its clump's
   const uint8_t* phase;
-  const Clump* clumps;
   // pairs
   const int32_t *pi, *pj;
   const int8_t* image[3];
@@ -210,25 +213,48 @@ struct PairKernel {
   double dt;
   int* unassigned;
 
-  // Pass 1: distance, overlap and normal of pairs [k0, k1); contacts are overlapping or bonded pairs.
+  // Pass 1: distance, overlap and normal of pairs [k0, k1); contacts are overlapping or bonded pairs. In loops of
+  // their own: the separations gathered into the block's arrays and shifted to the periodic image (a loop that
+  // vectorises), the roots and divisions of all of them in a loop without branches (which the compiler
+  // vectorises: four square roots at once, where one pair after another waited on the divider), and the pairs
+  // sorted into contacts and the rest. A wall's pair takes its own formula in the last loop (walls are few).
   void geometry(size_t k0, size_t k1, BlockGeometry& g) const {
     const double *X = x, *Rad = radius;
-    size_t nc = 0, ns = 0;
-    for (size_t k = k0; k < k1; ++k) {
+    const size_t m = k1 - k0;
+    BlockGeometry::Separations& d = g.apart;
+    for (size_t e = 0; e < m; ++e) {
+      const size_t k = k0 + e;
       const int32_t i = pi[k], j = pj[k];
-      const V3 xi = load(X + 3 * size_t(i));
-      V3 n;
-      double ov;
-      if (j >= 0) {
-        V3 d = load(X + 3 * size_t(j)) - xi;
-        if (periodic) d = d + V3{image[0][k] * L.x, image[1][k] * L.y, image[2][k] * L.z};
-        const double dist = std::sqrt(dot(d, d));
-        ov = Rad[i] + Rad[j] - dist;
-        n = dist > 0 ? (1.0 / dist) * d : V3{0, 0, 1};
-      } else {
-        const Wall& wl = walls[-j - 1];
+      const bool wall = j < 0;
+      const size_t jj = wall ? size_t(i) : size_t(j);  // a wall's row is filled, then not read
+      const V3 s = load(X + 3 * jj) - load(X + 3 * size_t(i));
+      d.x[e] = s.x, d.y[e] = s.y, d.z[e] = s.z;
+      d.reach[e] = Rad[i] + Rad[jj];
+    }
+    // The periodic images' shifts in a loop of their own, which vectorises (the image arrays are consecutive).
+    if (periodic) {
+      const int8_t *ix = image[0] + k0, *iy = image[1] + k0, *iz = image[2] + k0;
+      for (size_t e = 0; e < m; ++e) {
+        d.x[e] = d.x[e] + ix[e] * L.x, d.y[e] = d.y[e] + iy[e] * L.y, d.z[e] = d.z[e] + iz[e] * L.z;
+      }
+    }
+    for (size_t e = 0; e < m; ++e) {
+      const double sx = d.x[e], sy = d.y[e], sz = d.z[e];
+      const double dist = std::sqrt(sx * sx + sy * sy + sz * sz);
+      const bool apart = dist > 0;
+      const double inv = 1.0 / (apart ? dist : 1.0);
+      d.overlap[e] = d.reach[e] - dist;
+      d.x[e] = apart ? inv * sx : 0.0, d.y[e] = apart ? inv * sy : 0.0, d.z[e] = apart ? inv * sz : 1.0;
+    }
+    size_t nc = 0, ns = 0;
+    for (size_t e = 0; e < m; ++e) {
+      const size_t k = k0 + e;
+      V3 n = {d.x[e], d.y[e], d.z[e]};
+      double ov = d.overlap[e];
+      if (pj[k] < 0) {
+        const Wall& wl = walls[-pj[k] - 1];
         const V3 wn = {wl.normal[0], wl.normal[1], wl.normal[2]};
-        ov = Rad[i] - dot(xi - V3{wl.point[0], wl.point[1], wl.point[2]}, wn);
+        ov = Rad[pi[k]] - dot(load(X + 3 * size_t(pi[k])) - V3{wl.point[0], wl.point[1], wl.point[2]}, wn);
         n = -1.0 * wn;
       }
       // 0 or 1 by arithmetic, not a short-circuit (which the compiler would turn into a branch).
@@ -258,8 +284,8 @@ struct PairKernel {
 
   // Pass 3: the law's input of every contact (relative velocity at the contact point, effective mass).
   void inputs(BlockGeometry& g) const {
-    const double *Vel = v, *Om = w, *Rad = radius, *Mass = mass;
-    const int32_t *I = pi, *J = pj, *Clmp = clump;
+    const double *Vel = v, *Om = w, *Rad = radius, *Mass = body_mass;
+    const int32_t *I = pi, *J = pj;
     const uint8_t* Ph = phase;
     for (size_t c = 0; c < g.contacts; ++c) {
       const size_t k = g.contact[c];
@@ -270,13 +296,13 @@ struct PairKernel {
       const double rj = wall ? 0.0 : Rad[j];
       const double ai = Rad[i] - 0.5 * ov;  // lever arms to the contact point
       const double aj = rj - 0.5 * ov;
-      const double mi = Clmp[i] >= 0 ? clumps[Clmp[i]].mass : Mass[i];
+      const double mi = Mass[i];
       // Velocity of j's contact point relative to i's: (v_j + w_j x (-aj n)) - (v_i + w_i x (ai n)).
       const V3 vi = load(Vel + 3 * size_t(i)) + cross(load(Om + 3 * size_t(i)), ai * n);
       V3 vrel;
       double meff;
       if (!wall) {
-        const double mj = Clmp[j] >= 0 ? clumps[Clmp[j]].mass : Mass[j];
+        const double mj = Mass[j];
         meff = mi * mj / (mi + mj);
         vrel = (load(Vel + 3 * size_t(j)) + cross(load(Om + 3 * size_t(j)), -aj * n)) - vi;
       } else {
@@ -365,7 +391,8 @@ struct PairKernel {
       if (m.compute_batch) {
         m.compute_batch(g.law_params + c, g.input + c, g.law_history + c, g.output + c, int(end - c));
       } else {
-        for (size_t b = c; b < end; ++b) m.info->contact->compute(g.law_params[b], &g.input[b], g.law_history[b], &g.output[b]);
+        for (size_t b = c; b < end; ++b)
+          m.info->contact->compute(g.law_params[b], &g.input[b], g.law_history[b], &g.output[b]);
       }
       c = end;
     }
@@ -664,8 +691,8 @@ void World::compute_forces() {
   const bool gravity = settings.gravity.squaredNorm() > 0;
   int unassigned = 0;  // first unassigned pair index + 1
 
-  const PairKernel kernel{xyz(P.pos), xyz(P.vel), xyz(P.omega), P.radius.data(), P.mass.data(), P.clump.data(),
-                          P.phase.data(), clumps.data(),
+  body_mass_.resize(nparticles);
+  const PairKernel kernel{xyz(P.pos), xyz(P.vel), xyz(P.omega), P.radius.data(), body_mass_.data(), P.phase.data(),
                           pairs.i.data(), pairs.j.data(),
                           {pairs.image[0].data(), pairs.image[1].data(), pairs.image[2].data()},
                           pairs.flags.data(), pairs.model.data(), pairs.param_set.data(), pairs.history.data(),
@@ -696,6 +723,11 @@ void World::compute_forces() {
     PairKernel mine = kernel;  // with this thread's number
     mine.thread = uint32_t(t);
     BlockGeometry g;
+    // The masses the contacts see, once per evaluation (clumps form and spheres grow between evaluations),
+    // instead of a clump lookup for each side of every contact.
+#pragma omp for schedule(static)
+    for (size_t p = 0; p < nparticles; ++p)
+      body_mass_[p] = P.clump[p] >= 0 ? clumps[size_t(P.clump[p])].mass : P.mass[p];
     // A team of another size than the split's (a region nested in another, or limited) takes the one-thread
     // path on its first thread; the decision is the same for the whole team, so is the barrier below.
     if (nt == 1 || nt != split_threads_) {

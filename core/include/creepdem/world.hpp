@@ -237,6 +237,9 @@ class World {
   size_t incidence_pairs_ = 0;
   bool incidence_valid_ = false;
   void build_incidence();
+  // Each particle's mass as its contacts see it (a clump member's is its clump's), refilled by every force
+  // evaluation.
+  std::vector<double> body_mass_;
   // The force loop's split of the sums for a team of split_threads_ (0: not yet split): per particle the
   // thread whose range of the pair list holds its first pair (it starts the particle's sum), and the
   // particles with pairs in a later range too, with the incidence entry their sum goes on from after the loop.
