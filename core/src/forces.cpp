@@ -6,10 +6,10 @@
 //      index arithmetic, not a branch (whether two spheres touch is unpredictable, and a mispredicted branch
 //      per pair cost a third of the loop);
 //   2. non-contacts: no force, and a contact that has just ended forgets its history;
-//   3. the contact law's input for every contact (relative velocity at the contact point, effective mass);
-//   4. new contacts get their model and history; tangent histories are turned into the tangent plane;
-//   5. the contact laws, one call per run of contacts of one model (ABI 1.1's batched call);
-//   6. forces stored in the pair list (fn, fs, normal, overlap: what diagnostics read) and added to both sides.
+//   3. for every contact, the contact law's input (relative velocity at the contact point, effective mass); a new
+//      contact's model and history; the tangent histories turned into the tangent plane;
+//   4. the contact laws, one call per run of contacts of one model (ABI 1.1's batched call);
+//   5. forces stored in the pair list (fn, fs, normal, overlap: what diagnostics read) and added to both sides.
 // Short passes let the processor overlap the work of many contacts (square roots, divisions, the law's
 // call) instead of running one long dependent chain per contact.
 //
@@ -111,7 +111,7 @@ struct alignas(64) BlockRange {
   size_t taken_from() const { return size_t(ends.load(std::memory_order_relaxed) >> 32); }
 };
 
-// Tangent history vectors waiting to be turned (pass 4), as arrays of x, y and z so that the turning vectorises.
+// Tangent history vectors waiting to be turned (pass 3), as arrays of x, y and z so that the turning vectorises.
 // Each is kept in the current tangent plane with its length unchanged (the contact frame has rotated, the stored
 // shear has not changed: objectivity under rigid rotation), then turned about the normal by the twist angle
 // (given as its cos and sin).
@@ -173,6 +173,10 @@ struct BlockGeometry {
   creepdem_contact_output output[kBlock];
   const double* law_params[kBlock];  // each contact's parameter set and history, as the batched law call takes them
   double* law_history[kBlock];
+  // Runs of consecutive contacts of one model, [run_start, run_end): one law call each.
+  uint32_t run_start[kBlock], run_end[kBlock];
+  uint16_t run_model[kBlock];
+  size_t runs = 0;
   TangentTurns turns;
 };
 
@@ -282,15 +286,24 @@ struct PairKernel {
     }
   }
 
-  // Pass 3: the law's input of every contact (relative velocity at the contact point, effective mass).
-  void inputs(BlockGeometry& g) const {
+  // Pass 3, one loop over the block's contacts: the law's input (relative velocity at the contact point,
+  // effective mass); a new contact's model and fresh history; the tangent histories queued to be turned into the
+  // current tangent plane and by the bodies' twist (TangentTurns, after the loop: a loop without branches that
+  // the compiler vectorises); and the law call's arguments, in runs of consecutive contacts of one model. One
+  // loop, not one per job: each contact's indices, normal and flags are loaded once.
+  void prepare(BlockGeometry& g) const {
     const double *Vel = v, *Om = w, *Rad = radius, *Mass = body_mass;
     const int32_t *I = pi, *J = pj;
     const uint8_t* Ph = phase;
-    for (size_t c = 0; c < g.contacts; ++c) {
+    TangentTurns& t = g.turns;
+    t.count = 0;
+    size_t runs = 0;
+    const size_t nc = g.contacts;
+    for (size_t c = 0; c < nc; ++c) {
       const size_t k = g.contact[c];
       const int32_t i = I[k], j = J[k];
       const bool wall = j < 0;
+      const uint8_t flag = flags[k];
       const V3 n = g.normal[c];
       const double ov = g.overlap[c];
       const double rj = wall ? 0.0 : Rad[j];
@@ -298,13 +311,16 @@ struct PairKernel {
       const double aj = rj - 0.5 * ov;
       const double mi = Mass[i];
       // Velocity of j's contact point relative to i's: (v_j + w_j x (-aj n)) - (v_i + w_i x (ai n)).
-      const V3 vi = load(Vel + 3 * size_t(i)) + cross(load(Om + 3 * size_t(i)), ai * n);
-      V3 vrel;
+      const V3 wi = load(Om + 3 * size_t(i));
+      const V3 vi = load(Vel + 3 * size_t(i)) + cross(wi, ai * n);
+      V3 vrel, spin = wi;
       double meff;
       if (!wall) {
         const double mj = Mass[j];
+        const V3 wj = load(Om + 3 * size_t(j));
         meff = mi * mj / (mi + mj);
-        vrel = (load(Vel + 3 * size_t(j)) + cross(load(Om + 3 * size_t(j)), -aj * n)) - vi;
+        vrel = (load(Vel + 3 * size_t(j)) + cross(wj, -aj * n)) - vi;
+        spin = spin + wj;
       } else {
         meff = mi;
         const Vec3& vw = walls[-j - 1].velocity;
@@ -320,85 +336,67 @@ struct PairKernel {
       in.radius_i = Rad[i];
       in.radius_j = rj;
       in.mass_eff = meff;
-      in.bonded = (flags[k] & kBonded) ? 1 : 0;
+      in.bonded = (flag & kBonded) ? 1 : 0;
       in.phase_pair = wall ? 100 + Ph[i] : Ph[i] * kPhaseCount + Ph[j];
-    }
-  }
 
-  // Pass 4: a new contact gets its model and a fresh history; every tangent history is turned into the
-  // current tangent plane and by the bodies' twist. The turning is done in three loops: the slots are copied
-  // into the block's own arrays, turned in a loop without branches (which the compiler vectorises: the square
-  // root and division of four slots at once, where one slot after another waited on them), and copied back.
-  void histories(BlockGeometry& g) const {
-    TangentTurns& t = g.turns;
-    t.count = 0;
-    for (size_t c = 0; c < g.contacts; ++c) {
-      const size_t k = g.contact[c];
       double* h = history + k * H;
-      g.assigned[c] = 1;
-      if (!(flags[k] & kActive)) {
-        const int32_t i = pi[k], j = pj[k];
-        const ContactAssignment& a = j < 0 ? wall_assign[phase[i]] : particle_assign[phase[i]][phase[j]];
+      g.output[c] = creepdem_contact_output{};
+      g.law_history[c] = h;
+      if (!(flag & kActive)) {
+        const ContactAssignment& a = wall ? wall_assign[Ph[i]] : particle_assign[Ph[i]][Ph[j]];
         if (a.model < 0) {
 #pragma omp atomic write
           *unassigned = int(k) + 1;
           g.assigned[c] = 0;
+          g.law_params[c] = nullptr;
           continue;
         }
         model[k] = uint16_t(a.model);
         param_set[k] = a.param_set;
         std::fill_n(h, H, 0.0);
         const ContactModel& m = models[a.model];
-        m.info->contact->init_history(m.params(a.param_set), &g.input[c], h);
-        flags[k] |= kActive;
+        m.info->contact->init_history(m.params(a.param_set), &in, h);
+        flags[k] = flag | kActive;
       }
-      const auto& slots = models[model[k]].tangent_slots;
-      if (slots.empty()) continue;
+      g.assigned[c] = 1;
+      const uint16_t mk = model[k];
+      const ContactModel& m = models[mk];
+      g.law_params[c] = m.params(param_set[k]);
+      // A run goes on while the contacts are consecutive and of one model (an unassigned contact ends it).
+      if (runs == 0 || g.run_model[runs - 1] != mk || g.run_end[runs - 1] != c)
+        g.run_start[runs] = uint32_t(c), g.run_model[runs] = mk, ++runs;
+      g.run_end[runs - 1] = uint32_t(c + 1);
+
+      if (m.tangent_slots.empty()) continue;
       // Twist: the bodies' mean spin about the normal turns the stored shear with them over the step
       // (projection into the plane alone misses rotation about the normal itself).
-      const int32_t i = pi[k], j = pj[k];
-      const V3 n = g.normal[c];
-      V3 spin = load(w + 3 * size_t(i));
-      if (j >= 0) spin = spin + load(w + 3 * size_t(j));
       double ct, st;
       small_angle_cos_sin(0.5 * dot(spin, n) * dt, ct, st);
-      for (int off : slots) {
+      for (int off : m.tangent_slots) {
         if (t.count == TangentTurns::kCapacity) t.turn();
         t.add(h + off, n, ct, st);
       }
     }
+    g.runs = runs;
     t.turn();
   }
 
-  // Pass 5: every contact through its law: one call per run of consecutive contacts of one model (a block is
+  // Pass 4: every contact through its law: one call per run of consecutive contacts of one model (a block is
   // mostly one run), or one per contact for a plugin without the batched call.
   void laws(BlockGeometry& g) const {
-    for (size_t c = 0; c < g.contacts; ++c) {
-      g.output[c] = creepdem_contact_output{};
-      const size_t k = g.contact[c];
-      g.law_params[c] = g.assigned[c] ? models[model[k]].params(param_set[k]) : nullptr;
-      g.law_history[c] = history + k * H;
-    }
-    for (size_t c = 0; c < g.contacts;) {
-      if (!g.assigned[c]) {
-        ++c;
-        continue;
-      }
-      const uint16_t mk = model[g.contact[c]];
-      size_t end = c + 1;
-      while (end < g.contacts && g.assigned[end] && model[g.contact[end]] == mk) ++end;
-      const ContactModel& m = models[mk];
+    for (size_t r = 0; r < g.runs; ++r) {
+      const size_t c = g.run_start[r], end = g.run_end[r];
+      const ContactModel& m = models[g.run_model[r]];
       if (m.compute_batch) {
         m.compute_batch(g.law_params + c, g.input + c, g.law_history + c, g.output + c, int(end - c));
       } else {
         for (size_t b = c; b < end; ++b)
           m.info->contact->compute(g.law_params[b], &g.input[b], g.law_history[b], &g.output[b]);
       }
-      c = end;
     }
   }
 
-  // Pass 6: each contact's force stored in the pair list and added to both sides' sums where this thread
+  // Pass 5: each contact's force stored in the pair list and added to both sides' sums where this thread
   // holds the particle's first pair (the rest are added after the loop, and walls are summed after it).
   // kSole: the only thread, which holds every particle's first pair (no test per side).
   template <bool kSole>
@@ -445,7 +443,7 @@ struct PairKernel {
     }
   }
 
-  // Pass 6 for pairs [k0, k1) that another thread has been through (it stored their forces): what apply() adds,
+  // Pass 5 for pairs [k0, k1) that another thread has been through (it stored their forces): what apply() adds,
   // from the stored forces, in pair order. A pair that was not a contact this step (apart, a broken bond, no
   // model) is not active and adds nothing, as in apply().
   void apply_stored(size_t k0, size_t k1) const {
@@ -521,8 +519,7 @@ inline void process_blocks(const PairKernel& kernel, size_t b0, size_t b1, size_
   for (size_t b = b0; b < b1; ++b) {
     kernel.geometry(b * kBlock, std::min(np, (b + 1) * kBlock), g);
     kernel.separations(g);
-    kernel.inputs(g);
-    kernel.histories(g);
+    kernel.prepare(g);
     kernel.laws(g);
     kernel.apply<kSole>(g);
   }
