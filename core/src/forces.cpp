@@ -297,7 +297,8 @@ struct PairKernel {
     const uint8_t* Ph = phase;
     TangentTurns& t = g.turns;
     t.count = 0;
-    size_t runs = 0;
+    size_t runs = 0, run_end = 0;  // the run being extended ends at run_end (not yet stored)
+    int run_model = -1;
     const size_t nc = g.contacts;
     for (size_t c = 0; c < nc; ++c) {
       const size_t k = g.contact[c];
@@ -363,9 +364,12 @@ struct PairKernel {
       const ContactModel& m = models[mk];
       g.law_params[c] = m.params(param_set[k]);
       // A run goes on while the contacts are consecutive and of one model (an unassigned contact ends it).
-      if (runs == 0 || g.run_model[runs - 1] != mk || g.run_end[runs - 1] != c)
+      if (mk != run_model || c != run_end) {
+        if (runs) g.run_end[runs - 1] = uint32_t(run_end);
         g.run_start[runs] = uint32_t(c), g.run_model[runs] = mk, ++runs;
-      g.run_end[runs - 1] = uint32_t(c + 1);
+        run_model = mk;
+      }
+      run_end = c + 1;
 
       if (m.tangent_slots.empty()) continue;
       // Twist: the bodies' mean spin about the normal turns the stored shear with them over the step
@@ -377,6 +381,7 @@ struct PairKernel {
         t.add(h + off, n, ct, st);
       }
     }
+    if (runs) g.run_end[runs - 1] = uint32_t(run_end);
     g.runs = runs;
     t.turn();
   }
