@@ -85,6 +85,7 @@ World settling_box(const LoadedPlugin& linear) {
   w.settings.local_damping = 0.2;
   w.settings.skin = 0.02e-3;
   w.settings.dt = 0.1 * std::sqrt(kDensity * 4.0 / 3.0 * M_PI * std::pow(0.05e-3, 3) / kn);
+  w.min_work_per_thread = 0;  // these boxes are small; the tests are about the split among threads
   return w;
 }
 
@@ -134,6 +135,23 @@ BOOST_AUTO_TEST_CASE(one_two_and_three_threads_give_the_same_run) {
     BOOST_TEST_MESSAGE(threads << " threads: " << many.continued << " particles' sums continued after the pair loop");
     check_same_run(many, one);
   }
+}
+
+// A specimen with less than min_work_per_thread pairs and particles per thread steps on fewer threads.
+BOOST_AUTO_TEST_CASE(a_small_specimen_steps_on_fewer_threads) {
+  omp_set_num_threads(2);
+  World w = settling_box(linear_plugin());
+  BOOST_TEST(w.step_threads() == 2);  // min_work_per_thread 0: every thread
+  w.compute_forces();
+  const size_t work = w.pairs.size() + w.particles.size();
+  BOOST_REQUIRE(work > 100u);
+  w.min_work_per_thread = work + 1;  // not one thread's worth
+  BOOST_TEST(w.step_threads() == 1);
+  w.min_work_per_thread = work / 2;  // two threads' worth
+  BOOST_TEST(w.step_threads() == 2);
+  w.min_work_per_thread = work / 3;  // three threads' worth, but two threads
+  BOOST_TEST(w.step_threads() == 2);
+  BOOST_TEST(World{}.min_work_per_thread == 16384u);
 }
 
 BOOST_AUTO_TEST_CASE(the_sums_are_the_pairs_forces) {

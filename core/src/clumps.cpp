@@ -54,7 +54,7 @@ void World::accumulate_clump_forces() {
   const Vec3 g = settings.gravity;
   // Every loop over clumps here is parallel: a clump's members are its own, so each clump's result is the
   // same whatever the thread count.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(step_threads())
   for (size_t k = 0; k < clumps.size(); ++k) {
     Clump& c = clumps[k];
     c.force.setZero(), c.torque.setZero();
@@ -93,7 +93,7 @@ void rotate_about_body_axis(int k, double tau, const Vec3& I, Quat& q, Vec3& Lb)
 // Euler-equation update drifts steadily. The state stays c.omega (world frame); L = R I R^T omega.
 void World::integrate_clump_rotations(double h, bool drift) {
   const double alpha = settings.local_damping;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(step_threads())
   for (size_t k = 0; k < clumps.size(); ++k) {
     Clump& c = clumps[k];
     const Vec3& I = c.inertia_principal;
@@ -126,7 +126,7 @@ void World::stop_clumps() {
 
 void World::sync_clump_members() {
   auto& P = particles;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(step_threads())
   for (size_t n = 0; n < clumps.size(); ++n) {
     const Clump& c = clumps[n];
     const Mat3 R = c.orientation.toRotationMatrix();

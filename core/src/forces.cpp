@@ -687,7 +687,7 @@ void World::compute_forces() {
     build_incidence();
   // Which thread holds which particle's first pair depends on the team's size: split for the team a parallel
   // region gets here (redone when it changes, or the pair list did).
-  const size_t team = size_t(std::max(1, omp_get_max_threads()));
+  const size_t team = size_t(std::max(1, step_threads()));
   if (team > 1 && (split_threads_ != team || first_owner_.size() != nparticles)) split_sums(team);
   const Vec3 L = box.length();
   const bool gravity = settings.gravity.squaredNorm() > 0;
@@ -719,7 +719,7 @@ void World::compute_forces() {
   std::atomic<uint64_t> blocks_taken_over{0};
   // A particle's weight is added once its sum is complete (the order of one thread's run).
   auto add_weight = [&](size_t p) { P.force[p] += P.mass[p] * settings.gravity; };
-#pragma omp parallel
+#pragma omp parallel num_threads(int(team))
   {
     const size_t t = size_t(omp_get_thread_num()), nt = size_t(omp_get_num_threads());
     PairKernel mine = kernel;  // with this thread's number

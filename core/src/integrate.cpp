@@ -3,6 +3,9 @@
 // velocity. Rigid clumps are integrated as bodies (clumps.cpp); walls move with their (servo) velocity.
 #include <creepdem/world.hpp>
 
+#include <omp.h>
+
+#include <algorithm>
 #include <cmath>
 
 namespace creepdem {
@@ -19,11 +22,18 @@ inline Vec3 damped(const Vec3& f, const Vec3& v, double alpha) {
 }
 }  // namespace
 
+int World::step_threads() const {
+  const int most = omp_get_max_threads();
+  if (most <= 1 || min_work_per_thread == 0) return most;
+  const size_t work = pairs.size() + particles.size();
+  return std::clamp(int(work / min_work_per_thread), 1, most);
+}
+
 void World::integrate_first_half() {
   auto& P = particles;
   const double h = 0.5 * settings.dt, dt = settings.dt, alpha = settings.local_damping;
   const size_t n = P.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(step_threads())
   for (size_t p = 0; p < n; ++p) {
     if (P.fixed[p] || P.clump[p] >= 0) continue;
     P.vel[p] += (h / P.mass[p]) * damped(P.force[p], P.vel[p], alpha);
@@ -44,7 +54,7 @@ void World::integrate_second_half() {
   auto& P = particles;
   const double h = 0.5 * settings.dt, alpha = settings.local_damping;
   const size_t n = P.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(step_threads())
   for (size_t p = 0; p < n; ++p) {
     if (P.fixed[p] || P.clump[p] >= 0) continue;
     P.vel[p] += (h / P.mass[p]) * damped(P.force[p], P.vel[p], alpha);

@@ -28,7 +28,7 @@ bool World::needs_rebuild() const {
   // reduction is deterministic); one square root at the end.
   double max2 = 0;
   const size_t n = P.size();
-#pragma omp parallel for schedule(static) reduction(max : max2)
+#pragma omp parallel for schedule(static) reduction(max : max2) num_threads(step_threads())
   for (size_t p = 0; p < n; ++p) max2 = std::max(max2, (P.pos[p] - build_pos_[p]).squaredNorm());
   double wall_move = 0;
   for (size_t w = 0; w < walls.size(); ++w)

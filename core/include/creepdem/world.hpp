@@ -212,6 +212,15 @@ class World {
   // that a thread slowed down within a force evaluation (another process on its core) leaves work to the others.
   // Same forces either way.
   bool share_blocks = true;
+  // A step's loops use a thread for each min_work_per_thread pairs and particles (together), one at least: on a
+  // small specimen a second thread costs more than it brings, since every step waits at its barriers for the
+  // slower thread (on this 2-core host, whose cores the hypervisor slows in turn). Hooke box slabs on 2 threads
+  // against 1, 1,000 steps: 2,500 spheres 0.37-0.44 s against 0.16-0.22 s, 10,000 spheres (34,190 contacts)
+  // 0.82 s against 0.79-0.80 s; the full 20,000 (68,410 contacts) 1.5-1.8x faster; creep_validation's default
+  // specimen (7,859 particles), explicit loading: 38.2-38.7 s against 36.5-38.0 s. Same results either way.
+  size_t min_work_per_thread = 16384;
+  // The threads a step's loops use: omp_get_max_threads(), fewer on a small specimen (min_work_per_thread).
+  int step_threads() const;
   // The force loop's split among threads: each thread's fraction of the pair list (empty before the first
   // split), and how often it has been re-split to follow the threads' speeds (balance_threads).
   const std::vector<double>& thread_shares() const { return pair_shares_; }
