@@ -64,6 +64,7 @@ row "quick, quasi-static" 2 --fidelity quick
 row "default, quasi-static" 1
 row "default, quasi-static" 2
 row "quick, explicit dt 0.5 s" 1 --fidelity quick --set stages.loading.integrator=dynamic
+row "quick, explicit dt 0.5 s" 2 --fidelity quick --set stages.loading.integrator=dynamic
 converged="quick, explicit dt_growth 3e-5, ramp 50000 steps"
 reps_all=$reps reps=1
 row "$converged" 1 --fidelity quick --set stages.loading.integrator=dynamic --set stages.loading.dt_growth=3e-5 \
