@@ -191,9 +191,17 @@ const Eigen::SparseMatrix<double>& QuasiStaticSolver::assemble(Eigen::Index n) {
   std::vector<int32_t> slot(static_cast<size_t>(m));
   const int* outer = assembled_.outerIndexPtr();
   const int* inner = assembled_.innerIndexPtr();
+  // A contact's 6 x 6 blocks come row by row, so a column's next triplet is mostly the row after its last one:
+  // that slot is tried before a search of the column (a search for each of two million triplets was a third of
+  // this function).
+  std::vector<int32_t> last_in_column(size_t(n), -1);
   for (size_t t = 0; t < size_t(m); ++t) {
     const int r = trip[t].row(), c = trip[t].col();
-    slot[t] = int32_t(std::lower_bound(inner + outer[c], inner + outer[c + 1], r) - inner);
+    const int32_t next = last_in_column[size_t(c)] + 1;
+    slot[t] = next > 0 && next < outer[c + 1] && inner[next] == r
+                  ? next
+                  : int32_t(std::lower_bound(inner + outer[c], inner + outer[c + 1], r) - inner);
+    last_in_column[size_t(c)] = slot[t];
     assembly_rows_[t] = r, assembly_cols_[t] = c;
   }
   // Each entry's triplets in list order (a stable counting sort by entry).
