@@ -728,8 +728,7 @@ void World::compute_forces() {
     // The masses the contacts see, once per evaluation (clumps form and spheres grow between evaluations),
     // instead of a clump lookup for each side of every contact.
 #pragma omp for schedule(static)
-    for (size_t p = 0; p < nparticles; ++p)
-      body_mass_[p] = P.clump[p] >= 0 ? clumps[size_t(P.clump[p])].mass : P.mass[p];
+    for (size_t p = 0; p < nparticles; ++p) body_mass_[p] = contact_mass(p);
     // A team of another size than the split's (a region nested in another, or limited) takes the one-thread
     // path on its first thread; the decision is the same for the whole team, so is the barrier below.
     if (nt == 1 || nt != split_threads_) {

@@ -552,8 +552,8 @@ QuasiStaticStats QuasiStaticSolver::advance(double dt, const std::vector<WallLoa
     for (int d = 0; d < 3; ++d) in.normal[d] = n[d];
     in.radius_i = P.radius[i];
     in.radius_j = j >= 0 ? P.radius[j] : 0.0;
-    const double mi = P.clump[i] >= 0 ? w.clumps[P.clump[i]].mass : P.mass[i];
-    const double mj = j >= 0 ? (P.clump[j] >= 0 ? w.clumps[P.clump[j]].mass : P.mass[j]) : 0.0;
+    const double mi = w.contact_mass(size_t(i));
+    const double mj = j >= 0 ? w.contact_mass(size_t(j)) : 0.0;
     in.mass_eff = j >= 0 ? mi * mj / (mi + mj) : mi;
     in.phase_pair = j >= 0 ? P.phase[i] * kPhaseCount + P.phase[j] : 100 + P.phase[i];
     return in;

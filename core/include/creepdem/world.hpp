@@ -200,6 +200,12 @@ class World {
   size_t active_contacts() const;
   size_t active_particle_contacts() const;
   double kinetic_energy() const;
+  // Particle p's mass as its contacts see it (the effective mass of a contact law's input): a clump member's is
+  // its clump's.
+  double contact_mass(size_t p) const {
+    const int32_t c = particles.clump[p];
+    return c >= 0 ? clumps[size_t(c)].mass : particles.mass[p];
+  }
   double stored_energy() const;
   // Virial stress of the particle system (Pa) over `volume`, tensile-positive convention; pressure = -trace/3.
   Mat3 virial_stress(double volume) const;
@@ -246,8 +252,7 @@ class World {
   size_t incidence_pairs_ = 0;
   bool incidence_valid_ = false;
   void build_incidence();
-  // Each particle's mass as its contacts see it (a clump member's is its clump's), refilled by every force
-  // evaluation.
+  // Each particle's contact_mass, refilled by every force evaluation.
   std::vector<double> body_mass_;
   // The force loop's split of the sums for a team of split_threads_ (0: not yet split): per particle the
   // thread whose range of the pair list holds its first pair (it starts the particle's sum), and the
