@@ -5,7 +5,7 @@
 # 50,000 steps; one run, ~100 s) and the same two at default fidelity on 2 threads (one run each, ~17 min: there
 # the growing steps converge at dt_growth 1e-5; at 3e-5 the inertia guard warns and the curve dips 1.14%), with
 # their strain against the quasi-static curve, and pipelines/paper.yaml at default with and without --jobs.
-# (creep_validation at full fidelity takes over an hour and is measured by hand: bench/README.md.)
+# (creep_validation at full fidelity takes ~17 min of both cores and is measured by hand: bench/README.md.)
 #
 # Usage: bench/run_studies.sh [--build DIR] [--reps R] [--no-paper]
 #   --build DIR   creepdem build tree (default: build)

@@ -175,9 +175,9 @@ BOOST_AUTO_TEST_CASE(adaptive_steps_give_the_fixed_step_curve_in_fewer_steps) {
   BOOST_TEST(result(adaptive.host, "servo_max_rel_deviation_hold") < 0.02);
 }
 
-// The solver of large specimens (conjugate gradients preconditioned by hypre's algebraic multigrid, to a
-// relative residual of 1e-5 instead of a factorisation's 1e-9), forced on the block: the factorised run's curve
-// within 0.5% of strain at every sample, with no factorisation.
+// The solver of large specimens (conjugate gradients preconditioned by hypre's algebraic multigrid, main solves
+// to a relative residual of 1e-3 instead of a factorisation's 1e-9), forced on the block: the factorised run's
+// curve within 0.5% of strain at every sample, with no factorisation (measured 2.2e-6 on 2026-12-23).
 BOOST_AUTO_TEST_CASE(multigrid_solver_gives_the_factorised_curve) {
   if (!creepdem::multigrid_available()) {
     BOOST_TEST_MESSAGE("this build has no hypre: nothing to compare");

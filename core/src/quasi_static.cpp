@@ -215,10 +215,11 @@ QuasiStaticSolver::~QuasiStaticSolver() = default;
 bool multigrid_available() { return AmgPreconditioner::available(); }
 
 // Conjugate gradients preconditioned by one multigrid V-cycle per iteration (large specimens: see
-// QuasiStaticOptions::multigrid_min_dofs). A hierarchy is a preconditioner only, so the one of an earlier K is
-// kept as long as it still does its job, judged in iterations: a solve that has not converged after
+// QuasiStaticOptions::multigrid_min_dofs). A main solve sets up the hierarchy of its own K (see
+// multigrid_setup_every_main_solve). A hierarchy is a preconditioner only, so a correction keeps the one of an
+// earlier K as long as it still does its job, judged in iterations: a solve that has not converged after
 // multigrid_resetup_ratio times (plus 10) the iterations of the first solve after the set-up sets it up anew
-// from its K and goes on from its current iterate. Main solves and corrections keep one each: their matrices
+// from its K and goes on from its current iterate. Main solves and corrections have one each: their matrices
 // differ by the viscous elements' share of every contact, and one hierarchy for both was a poor preconditioner
 // for each (the first full-fidelity step took 816 iterations with one, most of them in corrections).
 void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt,
@@ -237,7 +238,8 @@ void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, co
     mg.baseline = 0;
   };
   bool fresh = false;
-  if (!mg.cycle || !mg.cycle->ready() || mg.cycle->rows() != K.rows()) setup(), fresh = true;
+  const bool own_hierarchy = !correction && opt_.multigrid_setup_every_main_solve;
+  if (own_hierarchy || !mg.cycle || !mg.cycle->ready() || mg.cycle->rows() != K.rows()) setup(), fresh = true;
   // K is symmetric: its arrays read as rows are the same matrix, and Eigen spreads a row-major product over
   // the threads (the V-cycle itself runs on one: Debian's hypre is built without OpenMP).
   const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> K_rows(

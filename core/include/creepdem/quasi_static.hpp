@@ -46,8 +46,11 @@ struct QuasiStaticOptions {
   // Relative residual of a main (time-advancing) solve with the multigrid preconditioner: the V-cycles reduce
   // the residual 1e4-fold in ~20 iterations, then slowly (the soft modes of loosely held bodies, which the step
   // cap bounds anyway); on the quick specimen, main solves accepted at 1e-4 moved the curve by 1.2e-5 of its
-  // strain. cg_tolerance (1e-9) is out of reach (500 cycles got 1e-8 on 11,215 unknowns).
-  double multigrid_tolerance = 1e-4;
+  // strain. cg_tolerance (1e-9) is out of reach (500 cycles got 1e-8 on 11,215 unknowns). On creep_validation
+  // with 1 mm mortar in 20 x 20 x 40 mm (one thread, 2026-12-23), against main solves to 1e-6: 1e-3 and 1e-4
+  // both within 0.01% of strain from 10 s on (0.34% and 0.31% in the ramp's first second, whose answer is not
+  // unique: README "Quasi-static creep"), 1e-2 0.14%; loading 75 s at 1e-3, 102 s at 1e-4, 238 s at 1e-6.
+  double multigrid_tolerance = 1e-3;
   // ... and of an equilibrium correction with it. A correction's right-hand side is the out-of-balance force
   // left after the commit, most of it on loosely held bodies, whose soft modes are what a V-cycle reduces
   // slowest: on the full-fidelity specimen two corrections to 1e-4 took ~190 iterations each against 39 for the
@@ -58,6 +61,13 @@ struct QuasiStaticOptions {
   // A kept hierarchy gets this many times the iterations its first solve needed (plus 10); a solve that needs
   // more sets it up again from its own K and goes on from where it is.
   double multigrid_resetup_ratio = 2.0;
+  // Main solves set up a hierarchy of their own K every time instead of keeping one (corrections still keep
+  // theirs, by the rule above): from one step to the next dt and the contact set change, and a kept hierarchy
+  // needed about twice the iterations of a fresh one, while a set-up costs about three iterations. creep_validation
+  // with 1 mm mortar on one thread (bench/README.md): 12 x 12 x 24 mm 2,763 -> 1,399 iterations, loading
+  // 12.8 -> 8.5 s; 20 x 20 x 40 mm 4,208 -> 2,526 iterations, 144 -> 102 s; full fidelity (two threads) 8,010 ->
+  // 3,410 iterations, loading 72 -> 21 min.
+  bool multigrid_setup_every_main_solve = true;
   // Fill-reducing ordering of the factor: AMD below this many unknowns, METIS nested dissection from it on.
   int metis_min_dofs = 100000;
   // Conjugate-gradient iterations, preconditioned by the factor of an earlier step, before refactorising.
