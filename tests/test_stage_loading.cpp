@@ -37,9 +37,10 @@ const double kTauMortar = 4.57e11 / 705.477e6, kEta1OverE2 = 2.52e12 / 705.477e6
 
 struct CreepRun {
   creepdem::StageHost host;
-  explicit CreepRun(const creepdem::ParamMap& loading, bool multigrid = false)
+  explicit CreepRun(const creepdem::ParamMap& loading, bool multigrid = false, bool fresh_main_hierarchy = true)
       : host(test_stage::registry(), 7, 40.0, test_stage::out_dir("stage_loading")) {
     if (multigrid) host.quasi_static_options.multigrid_min_dofs = 0;  // the large specimens' solver, forced
+    host.quasi_static_options.multigrid_setup_every_main_solve = fresh_main_hierarchy;
     test_block::fcc_block(host, 8, 8, 3);
     // `linear` platens: the lattice block carries no preparation preload (the reason for the default `platen`
     // law), and the quasi-static solver needs the shear stiffness a loaded platen contact has at the first step
@@ -194,6 +195,29 @@ BOOST_AUTO_TEST_CASE(multigrid_solver_gives_the_factorised_curve) {
   BOOST_TEST(result(multigrid.host, "quasi_static_factorisations") == 0.0);
   BOOST_TEST(result(multigrid.host, "quasi_static_multigrid_setups") >= 1.0);
   BOOST_TEST(result(multigrid.host, "servo_max_rel_deviation_hold") < 0.02);
+}
+
+// Main solves set up a hierarchy of their own K (QuasiStaticOptions::multigrid_setup_every_main_solve): at least
+// one set-up per load step, more than when a kept hierarchy is renewed only once it needs twice its first count
+// of iterations, and the same curve either way.
+BOOST_AUTO_TEST_CASE(multigrid_main_solves_set_up_their_own_hierarchy) {
+  if (!creepdem::multigrid_available()) {
+    BOOST_TEST_MESSAGE("this build has no hypre: nothing to compare");
+    return;
+  }
+  const CreepRun fresh({{"dt", num(10.0)}}, true, true);
+  const CreepRun kept({{"dt", num(10.0)}}, true, false);
+  const double fresh_setups = result(fresh.host, "quasi_static_multigrid_setups");
+  const double kept_setups = result(kept.host, "quasi_static_multigrid_setups");
+  const auto [worst, compared] = worst_strain_difference(kept, fresh);
+  BOOST_TEST_MESSAGE("set-ups: " << fresh_setups << " fresh, " << kept_setups << " kept; iterations "
+                                 << result(fresh.host, "quasi_static_cg_iterations_total") << " and "
+                                 << result(kept.host, "quasi_static_cg_iterations_total")
+                                 << "; worst strain difference " << worst);
+  // One main solve per step at least: (ramp + hold) / dt steps.
+  BOOST_TEST(fresh_setups >= (kRamp + kHold) / 10.0);
+  BOOST_TEST(kept_setups < 0.5 * fresh_setups);
+  BOOST_TEST(worst < 0.005);
 }
 
 BOOST_AUTO_TEST_CASE(dynamic_mass_scaled_run_agrees_and_its_inertia_is_small) {

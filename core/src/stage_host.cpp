@@ -373,12 +373,13 @@ int c_quasi_static_step(void* h, double dt, int wall, double stress, double area
     const auto t0 = std::chrono::steady_clock::now();
     const QuasiStaticStats st = host.quasi_static->step(dt, {WallLoad{wall, stress, area}});
     const double step_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    // A slow step says what it spent (large specimens: what decides the wall time, and what to tune).
-    if (step_wall > 30 && host.on_log)
+    // A slow step, and every step of the multigrid solver (large specimens), says what it spent: what decides
+    // the wall time, and what to tune.
+    if ((step_wall > 30 || st.multigrid) && host.on_log)
       host.on_log(fmt::format("quasi-static step to t = {:.6g} s (dt {:.3g} s): {:.1f} s; {} iterations, {} "
-                              "factorisations, {} multigrid set-ups, {} corrections, {} halvings",
+                              "factorisations, {} multigrid set-ups ({:.1f} s), {} corrections, {} halvings",
                               host.world.time, dt, step_wall, st.cg_iterations, st.factorisations,
-                              st.multigrid_setups, st.corrections, st.halvings));
+                              st.multigrid_setups, st.multigrid_seconds, st.corrections, st.halvings));
     // What the linear solver costs is the first thing to know of a large specimen: say it once.
     const bool announced = host.quasi_static_logged;
     if (!host.quasi_static_logged && host.on_log &&
