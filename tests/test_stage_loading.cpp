@@ -66,6 +66,12 @@ const CreepRun& quasi_static_run() {
   return run;
 }
 
+// The large specimens' solver forced on the block (main solves with a hierarchy of their own K each).
+const CreepRun& multigrid_run() {
+  static const CreepRun run({{"dt", num(10.0)}}, true);
+  return run;
+}
+
 const CreepRun& dynamic_run() {
   static const CreepRun run({{"integrator", txt("dynamic")}, {"dt", num(0.25)}});
   return run;
@@ -184,7 +190,7 @@ BOOST_AUTO_TEST_CASE(multigrid_solver_gives_the_factorised_curve) {
     BOOST_TEST_MESSAGE("this build has no hypre: nothing to compare");
     return;
   }
-  const CreepRun multigrid({{"dt", num(10.0)}}, true);
+  const CreepRun& multigrid = multigrid_run();
   const auto [worst, compared] = worst_strain_difference(quasi_static_run(), multigrid);
   BOOST_TEST_MESSAGE("multigrid: " << result(multigrid.host, "quasi_static_multigrid_setups") << " set-ups, "
                                    << result(multigrid.host, "quasi_static_cg_iterations_total")
@@ -205,7 +211,7 @@ BOOST_AUTO_TEST_CASE(multigrid_main_solves_set_up_their_own_hierarchy) {
     BOOST_TEST_MESSAGE("this build has no hypre: nothing to compare");
     return;
   }
-  const CreepRun fresh({{"dt", num(10.0)}}, true, true);
+  const CreepRun& fresh = multigrid_run();
   const CreepRun kept({{"dt", num(10.0)}}, true, false);
   const double fresh_setups = result(fresh.host, "quasi_static_multigrid_setups");
   const double kept_setups = result(kept.host, "quasi_static_multigrid_setups");
