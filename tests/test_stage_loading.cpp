@@ -37,10 +37,12 @@ const double kTauMortar = 4.57e11 / 705.477e6, kEta1OverE2 = 2.52e12 / 705.477e6
 
 struct CreepRun {
   creepdem::StageHost host;
-  explicit CreepRun(const creepdem::ParamMap& loading, bool multigrid = false, bool fresh_main_hierarchy = true)
+  explicit CreepRun(const creepdem::ParamMap& loading, bool multigrid = false, bool fresh_main_hierarchy = true,
+                    bool chebyshev = true)
       : host(test_stage::registry(), 7, 40.0, test_stage::out_dir("stage_loading")) {
     if (multigrid) host.quasi_static_options.multigrid_min_dofs = 0;  // the large specimens' solver, forced
     host.quasi_static_options.multigrid_setup_every_main_solve = fresh_main_hierarchy;
+    host.quasi_static_options.multigrid_chebyshev = chebyshev;
     test_block::fcc_block(host, 8, 8, 3);
     // `linear` platens: the lattice block carries no preparation preload (the reason for the default `platen`
     // law), and the quasi-static solver needs the shear stiffness a loaded platen contact has at the first step
@@ -224,6 +226,25 @@ BOOST_AUTO_TEST_CASE(multigrid_main_solves_set_up_their_own_hierarchy) {
   BOOST_TEST(fresh_setups >= (kRamp + kHold) / 10.0);
   BOOST_TEST(kept_setups < 0.5 * fresh_setups);
   BOOST_TEST(worst < 0.005);
+}
+
+// The multigrid's two smoothers (QuasiStaticOptions::multigrid_chebyshev): the same curve; Chebyshev polynomials
+// take more iterations than Gauss-Seidel sweeps (each cheaper on a large K: bench/README.md).
+BOOST_AUTO_TEST_CASE(multigrid_smoothers_give_the_same_curve) {
+  if (!creepdem::multigrid_available()) {
+    BOOST_TEST_MESSAGE("this build has no hypre: nothing to compare");
+    return;
+  }
+  const CreepRun& chebyshev = multigrid_run();
+  const CreepRun gauss_seidel({{"dt", num(10.0)}}, true, true, false);
+  const double its_chebyshev = result(chebyshev.host, "quasi_static_cg_iterations_total");
+  const double its_gauss_seidel = result(gauss_seidel.host, "quasi_static_cg_iterations_total");
+  const auto [worst, compared] = worst_strain_difference(gauss_seidel, chebyshev);
+  BOOST_TEST_MESSAGE("iterations: " << its_chebyshev << " Chebyshev, " << its_gauss_seidel
+                                    << " Gauss-Seidel; worst strain difference " << worst);
+  BOOST_TEST(compared >= 150u);
+  BOOST_TEST(worst < 0.005);
+  BOOST_TEST(its_chebyshev > its_gauss_seidel);
 }
 
 BOOST_AUTO_TEST_CASE(dynamic_mass_scaled_run_agrees_and_its_inertia_is_small) {

@@ -1,5 +1,7 @@
 #include "amg_preconditioner.hpp"
 
+#include "body_order.hpp"
+
 #include <creepdem/errors.hpp>
 #include <creepdem/ranks.hpp>
 #include <fmt/format.h>
@@ -63,6 +65,8 @@ struct AmgPreconditioner::Impl {
   HYPRE_Solver amg = nullptr;
   Eigen::Index n = 0;
   std::vector<HYPRE_BigInt> index;  // 0 .. n-1: the rows of K and of a vector, for hypre's IJ calls
+  std::vector<int> unknown;  // hypre's row i is K's unknown[i] (body_order.hpp)
+  mutable std::vector<double> in, out;  // a vector in hypre's order
 
   void release() {
     if (amg) HYPRE_BoomerAMGDestroy(amg), amg = nullptr;
@@ -90,16 +94,37 @@ AmgPreconditioner::~AmgPreconditioner() = default;
 bool AmgPreconditioner::ready() const { return impl_->amg != nullptr; }
 Eigen::Index AmgPreconditioner::rows() const { return impl_->n; }
 
-void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index walls) {
+void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index walls, AmgSmoother smoother) {
   static_assert(sizeof(HYPRE_BigInt) == sizeof(int) && sizeof(HYPRE_Int) == sizeof(int),
                 "hypre with 32-bit indices (Debian's libhypre-dev) is assumed");
   Impl& m = *impl_;
   m.release();
   const Eigen::Index n = K.rows();
   m.n = n;
-  // K is symmetric: its column-major arrays are those of its rows, which is what hypre takes.
+  // K is symmetric: its column-major arrays are those of its rows, which is what hypre takes, renumbered so
+  // that contacting bodies sit close in memory (body_order.hpp).
+  m.unknown = reverse_cuthill_mckee_unknowns(K.outerIndexPtr(), K.innerIndexPtr(), n, walls);
+  std::vector<int> position(static_cast<size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) position[size_t(m.unknown[size_t(i)])] = int(i);
+  const int* outer = K.outerIndexPtr();
   std::vector<HYPRE_Int> row_sizes(static_cast<size_t>(n)), offd(static_cast<size_t>(n), 0);
-  for (Eigen::Index r = 0; r < n; ++r) row_sizes[size_t(r)] = K.outerIndexPtr()[r + 1] - K.outerIndexPtr()[r];
+  std::vector<HYPRE_Int> row_start(static_cast<size_t>(n) + 1, 0);
+  for (Eigen::Index r = 0; r < n; ++r) {
+    const int old = m.unknown[size_t(r)];
+    row_sizes[size_t(r)] = outer[old + 1] - outer[old];
+    row_start[size_t(r) + 1] = row_start[size_t(r)] + row_sizes[size_t(r)];
+  }
+  std::vector<HYPRE_BigInt> columns(static_cast<size_t>(K.nonZeros()));
+  std::vector<double> values(static_cast<size_t>(K.nonZeros()));
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index r = 0; r < n; ++r) {
+    const int old = m.unknown[size_t(r)];
+    HYPRE_Int to = row_start[size_t(r)];
+    for (int k = outer[old]; k < outer[old + 1]; ++k, ++to) {
+      columns[size_t(to)] = position[size_t(K.innerIndexPtr()[k])];
+      values[size_t(to)] = K.valuePtr()[k];
+    }
+  }
   m.index.resize(size_t(n));
   std::iota(m.index.begin(), m.index.end(), HYPRE_BigInt(0));
   check(HYPRE_IJMatrixCreate(MPI_COMM_SELF, 0, HYPRE_BigInt(n - 1), 0, HYPRE_BigInt(n - 1), &m.A_ij),
@@ -107,8 +132,8 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
   HYPRE_IJMatrixSetObjectType(m.A_ij, HYPRE_PARCSR);
   HYPRE_IJMatrixSetDiagOffdSizes(m.A_ij, row_sizes.data(), offd.data());
   HYPRE_IJMatrixInitialize(m.A_ij);
-  check(HYPRE_IJMatrixSetValues(m.A_ij, HYPRE_Int(n), row_sizes.data(), m.index.data(), K.innerIndexPtr(),
-                                K.valuePtr()),
+  check(HYPRE_IJMatrixSetValues(m.A_ij, HYPRE_Int(n), row_sizes.data(), m.index.data(), columns.data(),
+                                values.data()),
         "matrix assembly");
   check(HYPRE_IJMatrixAssemble(m.A_ij), "matrix assembly");
   HYPRE_IJMatrixGetObject(m.A_ij, reinterpret_cast<void**>(&m.A));
@@ -120,6 +145,10 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
   // 2 entries a row, one l1-Gauss-Seidel sweep each way: set-up 1.5 s, 39 V-cycles to 1e-5 in 14 s. hypre's
   // other choices tried there: threshold 0.5 or 0.8, 3 or 4 entries a row, no aggressive level (38 cycles,
   // 35 s), Chebyshev smoothing (73 cycles), l1-Jacobi (304), one function instead of six (35 cycles, 34 s).
+  // Counted in cycles Chebyshev lost; timed (2026-12-23, a ramp K of the full specimen, RCM order, to 1e-3) it
+  // won: 96 cycles in 14.1-16.3 s against 69 in 19.1-19.3 s. hypre's default order 2 and eigenvalue fraction
+  // 0.3 (in the specimen's order: order 1, 3 and 4 took 196, 79 and 69 cycles, 20.7, 17.2 and 18.2 s against
+  // 17.9 s; fraction 0.2 and 0.5 88 and 145 cycles).
   HYPRE_BoomerAMGCreate(&m.amg);
   HYPRE_BoomerAMGSetNumFunctions(m.amg, 6);
   // hypre frees this array with the solver.
@@ -131,7 +160,7 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
   HYPRE_BoomerAMGSetInterpType(m.amg, 6);
   HYPRE_BoomerAMGSetPMaxElmts(m.amg, 2);
   HYPRE_BoomerAMGSetAggNumLevels(m.amg, 1);
-  HYPRE_BoomerAMGSetRelaxType(m.amg, 8);
+  HYPRE_BoomerAMGSetRelaxType(m.amg, smoother == AmgSmoother::chebyshev ? 16 : 8);
   HYPRE_BoomerAMGSetNumSweeps(m.amg, 1);
   HYPRE_BoomerAMGSetMaxIter(m.amg, 1);
   HYPRE_BoomerAMGSetTol(m.amg, 0.0);
@@ -144,10 +173,13 @@ void AmgPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) cons
   if (!m.amg || r.size() != m.n) throw Error("multigrid preconditioner applied before its set-up");
   // The cycle starts from zero: it is then a fixed linear operator, as conjugate gradients require.
   HYPRE_ParVectorSetConstantValues(m.x, 0.0);
-  check(HYPRE_IJVectorSetValues(m.b_ij, HYPRE_Int(m.n), m.index.data(), r.data()), "multigrid right-hand side");
+  m.in.resize(size_t(m.n)), m.out.resize(size_t(m.n));
+  for (Eigen::Index i = 0; i < m.n; ++i) m.in[size_t(i)] = r[m.unknown[size_t(i)]];
+  check(HYPRE_IJVectorSetValues(m.b_ij, HYPRE_Int(m.n), m.index.data(), m.in.data()), "multigrid right-hand side");
   check(HYPRE_BoomerAMGSolve(m.amg, m.A, m.b, m.x), "multigrid cycle");
+  check(HYPRE_IJVectorGetValues(m.x_ij, HYPRE_Int(m.n), m.index.data(), m.out.data()), "multigrid result");
   z.resize(m.n);
-  check(HYPRE_IJVectorGetValues(m.x_ij, HYPRE_Int(m.n), m.index.data(), z.data()), "multigrid result");
+  for (Eigen::Index i = 0; i < m.n; ++i) z[m.unknown[size_t(i)]] = m.out[size_t(i)];
 }
 
 #else  // built without hypre
@@ -158,7 +190,7 @@ AmgPreconditioner::AmgPreconditioner() { throw Error("this build has no multigri
 AmgPreconditioner::~AmgPreconditioner() = default;
 bool AmgPreconditioner::ready() const { return false; }
 Eigen::Index AmgPreconditioner::rows() const { return 0; }
-void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>&, Eigen::Index) {}
+void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>&, Eigen::Index, AmgSmoother) {}
 void AmgPreconditioner::apply(const Eigen::VectorXd&, Eigen::VectorXd&) const {}
 
 #endif

@@ -16,6 +16,10 @@
 
 namespace creepdem {
 
+// The smoother of every level: hypre's l1-scaled symmetric Gauss-Seidel (relax type 8), or second-order
+// Chebyshev polynomials in the diagonally scaled matrix (relax type 16: products with the matrix only).
+enum class AmgSmoother { l1_gauss_seidel, chebyshev };
+
 class AmgPreconditioner {
  public:
   // False when the engine was built without hypre.
@@ -28,7 +32,9 @@ class AmgPreconditioner {
   // Builds the multigrid hierarchy of K (symmetric, full storage). The last `walls` unknowns are loaded walls
   // (one each); all others come six per body (three translations, three rotations), which the coarsening treats
   // as six functions (hypre's "unknown" approach: translations couple to translations, rotations to rotations).
-  void setup(const Eigen::SparseMatrix<double>& K, Eigen::Index walls);
+  // hypre gets the bodies renumbered so that contacting ones sit close in memory (body_order.hpp); apply takes
+  // and returns vectors in K's own order.
+  void setup(const Eigen::SparseMatrix<double>& K, Eigen::Index walls, AmgSmoother smoother);
   bool ready() const;
   Eigen::Index rows() const;
   // z = one V-cycle applied to r (an approximation of K^-1 r for the K of the last setup).

@@ -232,7 +232,7 @@ void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, co
   const auto setup = [&] {
     const auto t0 = std::chrono::steady_clock::now();
     if (!mg.cycle) mg.cycle = std::make_unique<AmgPreconditioner>();
-    mg.cycle->setup(K, walls_);
+    mg.cycle->setup(K, walls_, opt_.multigrid_chebyshev ? AmgSmoother::chebyshev : AmgSmoother::l1_gauss_seidel);
     ++stats.multigrid_setups;
     stats.multigrid_seconds += seconds_since(t0);
     mg.baseline = 0;
