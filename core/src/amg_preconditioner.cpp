@@ -1,6 +1,7 @@
 #include "amg_preconditioner.hpp"
 
 #include "body_order.hpp"
+#include "chebyshev_vcycle.hpp"
 
 #include <creepdem/errors.hpp>
 #include <creepdem/ranks.hpp>
@@ -11,6 +12,12 @@
 #define MPICH_SKIP_MPICXX 1
 #include <HYPRE.h>
 #include <HYPRE_parcsr_ls.h>
+// The hierarchy's levels (hypre_ParAMGData), for our own cycle; hypre's internal headers use C idioms that
+// C++20 deprecates.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wvolatile"
+#include <_hypre_parcsr_ls.h>
+#pragma GCC diagnostic pop
 #include <mpi.h>
 
 #include <cstdlib>
@@ -67,8 +74,12 @@ struct AmgPreconditioner::Impl {
   std::vector<HYPRE_BigInt> index;  // 0 .. n-1: the rows of K and of a vector, for hypre's IJ calls
   std::vector<int> unknown;  // hypre's row i is K's unknown[i] (body_order.hpp)
   mutable std::vector<double> in, out;  // a vector in hypre's order
+  // AmgSmoother::chebyshev: our cycle over hypre's hierarchy (chebyshev_vcycle.hpp) instead of hypre's own.
+  std::unique_ptr<ChebyshevVCycle> ours;
+  mutable Eigen::VectorXd ours_in, ours_out;
 
   void release() {
+    ours.reset();
     if (amg) HYPRE_BoomerAMGDestroy(amg), amg = nullptr;
     if (A_ij) HYPRE_IJMatrixDestroy(A_ij), A_ij = nullptr, A = nullptr;
     if (b_ij) HYPRE_IJVectorDestroy(b_ij), b_ij = nullptr, b = nullptr;
@@ -146,9 +157,10 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
   // other choices tried there: threshold 0.5 or 0.8, 3 or 4 entries a row, no aggressive level (38 cycles,
   // 35 s), Chebyshev smoothing (73 cycles), l1-Jacobi (304), one function instead of six (35 cycles, 34 s).
   // Counted in cycles Chebyshev lost; timed (2026-12-23, a ramp K of the full specimen, RCM order, to 1e-3) it
-  // won: 96 cycles in 14.1-16.3 s against 69 in 19.1-19.3 s. hypre's default order 2 and eigenvalue fraction
-  // 0.3 (in the specimen's order: order 1, 3 and 4 took 196, 79 and 69 cycles, 20.7, 17.2 and 18.2 s against
-  // 17.9 s; fraction 0.2 and 0.5 88 and 145 cycles).
+  // won: hypre's cycle with it (relax type 16) 96 cycles in 14.1-16.3 s against 69 in 19.1-19.3 s, and our own
+  // cycle over the same hierarchy (AmgSmoother::chebyshev) 91 in 11.1 s on one thread, 6.3-7.2 s on two. hypre's
+  // default order 2 and eigenvalue fraction 0.3 (in the specimen's order, hypre's cycle: order 1, 3 and 4 took 196,
+  // 79 and 69 cycles, 20.7, 17.2 and 18.2 s against 17.9 s; fraction 0.2 and 0.5 88 and 145 cycles).
   HYPRE_BoomerAMGCreate(&m.amg);
   HYPRE_BoomerAMGSetNumFunctions(m.amg, 6);
   // hypre frees this array with the solver.
@@ -160,17 +172,45 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
   HYPRE_BoomerAMGSetInterpType(m.amg, 6);
   HYPRE_BoomerAMGSetPMaxElmts(m.amg, 2);
   HYPRE_BoomerAMGSetAggNumLevels(m.amg, 1);
-  HYPRE_BoomerAMGSetRelaxType(m.amg, smoother == AmgSmoother::chebyshev ? 16 : 8);
+  // (With our own cycle hypre's smoother is never run: type 8 costs nothing to set up.)
+  HYPRE_BoomerAMGSetRelaxType(m.amg, 8);
   HYPRE_BoomerAMGSetNumSweeps(m.amg, 1);
   HYPRE_BoomerAMGSetMaxIter(m.amg, 1);
   HYPRE_BoomerAMGSetTol(m.amg, 0.0);
   HYPRE_BoomerAMGSetPrintLevel(m.amg, 0);
   check(HYPRE_BoomerAMGSetup(m.amg, m.A, m.b, m.x), "multigrid set-up");
+  if (smoother == AmgSmoother::chebyshev) {
+    auto* data = reinterpret_cast<hypre_ParAMGData*>(m.amg);
+    const int levels = hypre_ParAMGDataNumLevels(data);
+    const auto view = [](hypre_ParCSRMatrix* M) {
+      hypre_CSRMatrix* d = hypre_ParCSRMatrixDiag(M);  // one process: the off-diagonal part is empty
+      ChebyshevVCycle::CsrView v;
+      v.rows = hypre_CSRMatrixNumRows(d), v.cols = hypre_CSRMatrixNumCols(d);
+      v.nnz = hypre_CSRMatrixNumNonzeros(d);
+      v.outer = hypre_CSRMatrixI(d), v.inner = hypre_CSRMatrixJ(d), v.value = hypre_CSRMatrixData(d);
+      return v;
+    };
+    std::vector<ChebyshevVCycle::CsrView> A(static_cast<size_t>(levels)), P(static_cast<size_t>(levels - 1));
+    for (int l = 0; l < levels; ++l) A[size_t(l)] = view(hypre_ParAMGDataAArray(data)[l]);
+    for (int l = 0; l + 1 < levels; ++l) P[size_t(l)] = view(hypre_ParAMGDataPArray(data)[l]);
+    m.ours = std::make_unique<ChebyshevVCycle>();
+    m.ours->setup(A, P, 2, 0.3);
+  }
 }
 
 void AmgPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
   const Impl& m = *impl_;
   if (!m.amg || r.size() != m.n) throw Error("multigrid preconditioner applied before its set-up");
+  if (m.ours) {
+    m.ours_in.resize(m.n);
+#pragma omp parallel for schedule(static)
+    for (Eigen::Index i = 0; i < m.n; ++i) m.ours_in[i] = r[m.unknown[size_t(i)]];
+    m.ours->apply(m.ours_in, m.ours_out);
+    z.resize(m.n);
+#pragma omp parallel for schedule(static)
+    for (Eigen::Index i = 0; i < m.n; ++i) z[m.unknown[size_t(i)]] = m.ours_out[i];
+    return;
+  }
   // The cycle starts from zero: it is then a fixed linear operator, as conjugate gradients require.
   HYPRE_ParVectorSetConstantValues(m.x, 0.0);
   m.in.resize(size_t(m.n)), m.out.resize(size_t(m.n));

@@ -16,8 +16,9 @@
 
 namespace creepdem {
 
-// The smoother of every level: hypre's l1-scaled symmetric Gauss-Seidel (relax type 8), or second-order
-// Chebyshev polynomials in the diagonally scaled matrix (relax type 16: products with the matrix only).
+// The cycle: hypre's own, smoothed by l1-scaled symmetric Gauss-Seidel (relax type 8, on one core), or ours over
+// hypre's hierarchy, smoothed by second-order Chebyshev polynomials (products with the matrices only, spread over
+// the threads: chebyshev_vcycle.hpp).
 enum class AmgSmoother { l1_gauss_seidel, chebyshev };
 
 class AmgPreconditioner {

@@ -68,11 +68,11 @@ struct QuasiStaticOptions {
   // 12.8 -> 8.5 s; 20 x 20 x 40 mm 4,208 -> 2,526 iterations, 144 -> 102 s; full fidelity (two threads) 8,010 ->
   // 3,410 iterations, loading 72 -> 21 min.
   bool multigrid_setup_every_main_solve = true;
-  // The V-cycle smooths with second-order Chebyshev polynomials (products with the matrix, which run at the
-  // memory's speed) instead of hypre's l1-Gauss-Seidel sweeps (a row at a time: perf put a sweep at ~4.5 times a
-  // product with K): more iterations, each cheaper. One main solve of the full-fidelity specimen to 1e-3 from zero
-  // (one core): 96 iterations in 14.1-16.3 s against 69 in 19.1-19.3 s; the whole 3 h loading 784 s against 836 s
-  // (bench/README.md "Creep time to solution").
+  // The V-cycle is ours, over hypre's hierarchy, smoothed by second-order Chebyshev polynomials (products with
+  // the matrices, which run at the memory's speed and on every thread: core/src/chebyshev_vcycle.hpp), instead
+  // of hypre's own with l1-Gauss-Seidel sweeps (a row at a time on one core: perf put a sweep at ~4.5 times a
+  // product with K). One main solve of the full-fidelity specimen to 1e-3 from zero: 91 iterations in 6.3-7.2 s
+  // on two threads (11.1 s on one) against 69 in 19.1-19.3 s (bench/README.md "Creep time to solution").
   bool multigrid_chebyshev = true;
   // Fill-reducing ordering of the factor: AMD below this many unknowns, METIS nested dissection from it on.
   int metis_min_dofs = 100000;

@@ -1,0 +1,126 @@
+// Our multigrid cycle over a given hierarchy (core/src/chebyshev_vcycle.hpp), on a two-level hierarchy built here
+// (no hypre needed): a symmetric positive operator, as conjugate gradients require, and a preconditioner that cuts
+// their iterations several-fold against none.
+#define BOOST_TEST_MODULE chebyshev_vcycle
+#include <boost/test/included/unit_test.hpp>
+
+#include "../core/src/chebyshev_vcycle.hpp"
+
+#include <random>
+#include <vector>
+
+namespace {
+using RowMatrix = creepdem::ChebyshevVCycle::RowMatrix;
+constexpr int kSide = 12;  // a kSide^3 grid, aggregated 2 x 2 x 2 onto the coarse level
+
+// The 7-point Laplacian of the grid with fixed ends (symmetric positive definite), with unequal stiffnesses
+// along x, y and z so that the smoothing has something to do.
+RowMatrix fine_matrix() {
+  const int n = kSide * kSide * kSide;
+  const auto id = [](int x, int y, int z) { return x + kSide * (y + kSide * z); };
+  std::vector<Eigen::Triplet<double>> t;
+  const double k[3] = {1.0, 4.0, 0.25};
+  for (int z = 0; z < kSide; ++z)
+    for (int y = 0; y < kSide; ++y)
+      for (int x = 0; x < kSide; ++x) {
+        const int i = id(x, y, z);
+        const int c[3] = {x, y, z};
+        double diag = 0;
+        for (int a = 0; a < 3; ++a) {
+          diag += 2 * k[a];
+          int lo[3] = {x, y, z}, hi[3] = {x, y, z};
+          lo[a] = c[a] - 1, hi[a] = c[a] + 1;
+          if (c[a] > 0) t.emplace_back(i, id(lo[0], lo[1], lo[2]), -k[a]);
+          if (c[a] + 1 < kSide) t.emplace_back(i, id(hi[0], hi[1], hi[2]), -k[a]);
+        }
+        t.emplace_back(i, i, diag);
+      }
+  RowMatrix A(n, n);
+  A.setFromTriplets(t.begin(), t.end());
+  return A;
+}
+
+// Piecewise-constant interpolation from 2 x 2 x 2 aggregates.
+RowMatrix aggregation() {
+  const int half = kSide / 2;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int z = 0; z < kSide; ++z)
+    for (int y = 0; y < kSide; ++y)
+      for (int x = 0; x < kSide; ++x)
+        t.emplace_back(x + kSide * (y + kSide * z), x / 2 + half * (y / 2 + half * (z / 2)), 1.0);
+  RowMatrix P(kSide * kSide * kSide, half * half * half);
+  P.setFromTriplets(t.begin(), t.end());
+  return P;
+}
+
+creepdem::ChebyshevVCycle::CsrView view(const RowMatrix& M) {
+  creepdem::ChebyshevVCycle::CsrView v;
+  v.rows = int(M.rows()), v.cols = int(M.cols()), v.nnz = int(M.nonZeros());
+  v.outer = M.outerIndexPtr(), v.inner = M.innerIndexPtr(), v.value = M.valuePtr();
+  return v;
+}
+
+struct Hierarchy {
+  RowMatrix A = fine_matrix(), P = aggregation();
+  RowMatrix Ac = RowMatrix(P.transpose() * A * P);
+  creepdem::ChebyshevVCycle cycle;
+  Hierarchy() {
+    A.makeCompressed(), P.makeCompressed(), Ac.makeCompressed();
+    cycle.setup({view(A), view(Ac)}, {view(P)}, 2, 0.3);
+  }
+};
+
+Eigen::VectorXd random_vector(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) v[i] = u(rng);
+  return v;
+}
+
+// Conjugate gradients from zero to a relative residual of 1e-8; precondition(r, z) sets z = M^-1 r.
+template <class Precondition>
+int cg_iterations(const RowMatrix& A, const Eigen::VectorXd& f, Precondition precondition) {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(f.size()), r = f, z, p, Ap;
+  precondition(r, z);
+  p = z;
+  double rz = r.dot(z);
+  int it = 0;
+  for (; it < 2000 && r.norm() > 1e-8 * f.norm(); ++it) {
+    Ap = A * p;
+    const double alpha = rz / p.dot(Ap);
+    q += alpha * p, r -= alpha * Ap;
+    precondition(r, z);
+    const double next = r.dot(z);
+    p = z + (next / rz) * p;
+    rz = next;
+  }
+  return it;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(the_cycle_is_a_symmetric_positive_operator) {
+  Hierarchy h;
+  const int n = int(h.A.rows());
+  const Eigen::VectorXd a = random_vector(n, 1), b = random_vector(n, 2);
+  Eigen::VectorXd Ma, Mb;
+  h.cycle.apply(a, Ma);
+  h.cycle.apply(b, Mb);
+  BOOST_TEST(std::abs(b.dot(Ma) - a.dot(Mb)) < 1e-10 * std::abs(b.dot(Ma)) + 1e-12);
+  BOOST_TEST(a.dot(Ma) > 0);
+  BOOST_TEST(b.dot(Mb) > 0);
+  // A fixed operator: the same input twice gives the same output (no state carried between calls).
+  Eigen::VectorXd again;
+  h.cycle.apply(a, again);
+  BOOST_TEST((again - Ma).norm() == 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(the_cycle_preconditions_conjugate_gradients) {
+  Hierarchy h;
+  const Eigen::VectorXd f = random_vector(int(h.A.rows()), 3);
+  const int plain = cg_iterations(h.A, f, [](const Eigen::VectorXd& r, Eigen::VectorXd& z) { z = r; });
+  const int cycled =
+      cg_iterations(h.A, f, [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { h.cycle.apply(r, z); });
+  BOOST_TEST_MESSAGE("iterations to 1e-8: " << plain << " without, " << cycled << " with the cycle");
+  BOOST_TEST(cycled < plain / 3);
+}
