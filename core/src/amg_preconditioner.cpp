@@ -179,9 +179,12 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
   HYPRE_BoomerAMGSetTol(m.amg, 0.0);
   HYPRE_BoomerAMGSetPrintLevel(m.amg, 0);
   check(HYPRE_BoomerAMGSetup(m.amg, m.A, m.b, m.x), "multigrid set-up");
-  if (smoother == AmgSmoother::chebyshev) {
-    auto* data = reinterpret_cast<hypre_ParAMGData*>(m.amg);
-    const int levels = hypre_ParAMGDataNumLevels(data);
+  auto* data = reinterpret_cast<hypre_ParAMGData*>(m.amg);
+  const int levels = hypre_ParAMGDataNumLevels(data);
+  // Our cycle solves its coarsest level densely: when hypre stopped coarsening early (a level cap, a matrix it
+  // cannot coarsen), its own cycle serves instead.
+  const int coarsest = hypre_CSRMatrixNumRows(hypre_ParCSRMatrixDiag(hypre_ParAMGDataAArray(data)[levels - 1]));
+  if (smoother == AmgSmoother::chebyshev && coarsest <= 2000) {
     const auto view = [](hypre_ParCSRMatrix* M) {
       hypre_CSRMatrix* d = hypre_ParCSRMatrixDiag(M);  // one process: the off-diagonal part is empty
       ChebyshevVCycle::CsrView v;

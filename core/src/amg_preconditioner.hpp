@@ -18,7 +18,8 @@ namespace creepdem {
 
 // The cycle: hypre's own, smoothed by l1-scaled symmetric Gauss-Seidel (relax type 8, on one core), or ours over
 // hypre's hierarchy, smoothed by second-order Chebyshev polynomials (products with the matrices only, spread over
-// the threads: chebyshev_vcycle.hpp).
+// the threads: chebyshev_vcycle.hpp; hypre's own cycle instead when its coarsest level has over 2,000 rows, too
+// many to solve densely).
 enum class AmgSmoother { l1_gauss_seidel, chebyshev };
 
 class AmgPreconditioner {
