@@ -98,18 +98,12 @@ class ChebyshevVCycle {
     Eigen::VectorXd &x = x_[l], &r = r_[l], &d = d_[l];
     const Eigen::VectorXd& inv = inv_diag_[l];
     const Eigen::Index n = x.size();
-    if (from_zero) {
-      r = b_[l];
-    } else {
-      r = b_[l];
-      r.noalias() -= A_[l].map() * x;
-    }
-    if (from_zero) {
+    r = b_[l];
+    if (!from_zero) r.noalias() -= A_[l].map() * x;
 #pragma omp parallel for schedule(static)
-      for (Eigen::Index i = 0; i < n; ++i) d[i] = inv[i] * r[i] / theta, x[i] = d[i];
-    } else {
-#pragma omp parallel for schedule(static)
-      for (Eigen::Index i = 0; i < n; ++i) d[i] = inv[i] * r[i] / theta, x[i] += d[i];
+    for (Eigen::Index i = 0; i < n; ++i) {
+      d[i] = inv[i] * r[i] / theta;
+      x[i] = from_zero ? d[i] : x[i] + d[i];
     }
     for (int k = 1; k < degree_; ++k) {
       w_.resize(n);
