@@ -1,5 +1,5 @@
 // A stable counting sort by integer key, as compressed rows: the broad phase's cells (neighbor.cpp) and the
-// quasi-static assembly's matrix entries (quasi_static.cpp) group items by key with it.
+// quasi-static stiffness assembly's contacts by body (stiffness_assembly.cpp) group items by key with it.
 #pragma once
 #include <cstddef>
 #include <cstdint>

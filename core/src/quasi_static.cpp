@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 
 #include "amg_preconditioner.hpp"
-#include "counting_sort.hpp"
+#include "stiffness_assembly.hpp"
 
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
@@ -22,21 +22,6 @@
 namespace creepdem {
 
 namespace {
-using Mat36 = Eigen::Matrix<double, 3, 6>;
-
-Mat3 cross_matrix(const Vec3& r) {
-  Mat3 m;
-  m << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
-  return m;
-}
-// Displacement of the point at arm r of a body with generalised displacement (u, theta): u + theta x r.
-Mat36 point_map(const Vec3& r) {
-  Mat36 g;
-  g.leftCols<3>().setIdentity();
-  g.rightCols<3>() = -cross_matrix(r);
-  return g;
-}
-
 // What one contact contributes over a step: F_i = f0 + Kc * (d_j - d_i) at the contact point.
 struct Linearised {
   Vec3 f0;
@@ -152,62 +137,6 @@ int conjugate_gradients(const Matrix& K, const Eigen::VectorXd& f, Eigen::Vector
   return it;
 }
 }  // namespace
-
-// K from triplets_. Sorting a million triplets into a sparse matrix (Eigen's setFromTriplets) was a sixth of
-// the default creep_validation's loading stage, and most steps and active-set passes list the same rows and
-// columns as the last one (released contacts stay in K with zero weight). Such a list is added up through the
-// map the last sort left: for each of K's entries, the triplets that make it, in list order. Each entry is the
-// first of them plus the others in that order, as setFromTriplets sums duplicates, so K is the same to the bit
-// whatever the thread count; the entries are summed in parallel (the serial scatter through the list was an
-// eighth of the loading stage: a million random read-modify-writes per assembly).
-const Eigen::SparseMatrix<double>& QuasiStaticSolver::assemble(Eigen::Index n) {
-  const auto& trip = triplets_;
-  const int64_t m = int64_t(trip.size());
-  bool same = assembled_.rows() == n && int64_t(assembly_rows_.size()) == m;
-  if (same) {
-#pragma omp parallel for schedule(static) reduction(&& : same)
-    for (int64_t t = 0; t < m; ++t) {
-      const size_t k = size_t(t);
-      same = same && trip[k].row() == assembly_rows_[k] && trip[k].col() == assembly_cols_[k];
-    }
-  }
-  if (same) {
-    double* value = assembled_.valuePtr();
-    const int64_t nnz = assembled_.nonZeros();
-#pragma omp parallel for schedule(static)
-    for (int64_t e = 0; e < nnz; ++e) {
-      const int32_t* t = entry_triplets_.data() + entry_start_[size_t(e)];
-      const int32_t* end = entry_triplets_.data() + entry_start_[size_t(e) + 1];
-      double v = trip[size_t(*t)].value();
-      for (++t; t < end; ++t) v = v + trip[size_t(*t)].value();
-      value[e] = v;
-    }
-    return assembled_;
-  }
-  assembled_.resize(n, n);
-  assembled_.setFromTriplets(trip.begin(), trip.end());
-  assembly_rows_.resize(size_t(m)), assembly_cols_.resize(size_t(m));
-  const size_t nnz = size_t(assembled_.nonZeros());
-  std::vector<int32_t> slot(static_cast<size_t>(m));
-  const int* outer = assembled_.outerIndexPtr();
-  const int* inner = assembled_.innerIndexPtr();
-  // A contact's 6 x 6 blocks come row by row, so a column's next triplet is mostly the row after its last one:
-  // that slot is tried before a search of the column (a search for each of two million triplets was a third of
-  // this function).
-  std::vector<int32_t> last_in_column(size_t(n), -1);
-  for (size_t t = 0; t < size_t(m); ++t) {
-    const int r = trip[t].row(), c = trip[t].col();
-    const int32_t next = last_in_column[size_t(c)] + 1;
-    slot[t] = next > 0 && next < outer[c + 1] && inner[next] == r
-                  ? next
-                  : int32_t(std::lower_bound(inner + outer[c], inner + outer[c + 1], r) - inner);
-    last_in_column[size_t(c)] = slot[t];
-    assembly_rows_[t] = r, assembly_cols_[t] = c;
-  }
-  // Each entry's triplets in list order (a stable counting sort by entry).
-  counting_sort(slot, nnz, entry_start_, entry_triplets_);
-  return assembled_;
-}
 
 QuasiStaticSolver::QuasiStaticSolver(World& world, QuasiStaticOptions options) : w_(world), opt_(options) {}
 QuasiStaticSolver::~QuasiStaticSolver() = default;
@@ -645,79 +574,51 @@ QuasiStaticStats QuasiStaticSolver::advance(double dt, const std::vector<WallLoa
   QuasiStaticStats stats;
   stats.dofs = size_t(ndof);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(ndof);
-  // K's entries, in a buffer kept from step to step: a fresh one (about 16 B x 144 per pair) would be new memory
-  // every step, and the page faults of zeroing it were a quarter of the loading stage's time (perf, default).
-  auto& trip = triplets_;
-  Eigen::VectorXd diag(ndof);
-  for (int pass = 0; pass < opt_.active_set_passes; ++pass) {
-    trip.clear();
-    trip.reserve(np * 144 + size_t(ndof));
-    diag.setZero();
-    Eigen::VectorXd f = Eigen::VectorXd::Zero(ndof);
-    auto add_block = [&](int ra, int ca, const auto& b) {
-      for (int r = 0; r < int(b.rows()); ++r)
-        for (int c = 0; c < int(b.cols()); ++c) trip.emplace_back(ra + r, ca + c, b(r, c));
-      if (ra == ca)
-        for (int r = 0; r < int(b.rows()); ++r) diag[ra + r] += b(r, r);
-    };
-    // Every linearised contact enters K, a released one with zero weight, so that K keeps one sparsity
-    // pattern through the active-set passes and from step to step: the factorisation's ordering and symbolic
-    // analysis are then done once (see solve).
-    size_t in_use = 0;
-    for (size_t k = 0; k < np; ++k) {
-      if (!lin_valid[k]) continue;
-      const double weight = use[k] ? 1.0 : 0.0;
-      in_use += use[k];
-      const int32_t i = C.i[k], j = C.j[k];
-      const Vec3& n = normal[k];
-      const double half = 0.5 * overlap[k];
-      const Vec3 contact = P.pos[i] + (P.radius[i] - half) * n;
-      const Linearised& li = lin[k];
-      // Side i (force F_i acts on it), side j (force -F_i). Displacement d = d_j - d_i.
-      const int bi = body_of[i];
-      Mat36 gi = point_map(contact - body_centre(i));
-      Vec3 known = Vec3::Zero();  // prescribed displacement of j's side (moving walls)
-      int bj = -1, wj = -1;
-      Mat36 gj;
-      Eigen::Vector3d gw;
-      if (j >= 0) {
-        bj = body_of[j];
-        // j's centre seen from i's side of a periodic boundary: use the lever arm from j's own centre.
-        const Vec3 arm_j = P.clump[j] >= 0 ? Vec3(P.pos[j] - body_centre(j) - (P.radius[j] - half) * n)
-                                           : Vec3(-(P.radius[j] - half) * n);
-        gj = point_map(arm_j);
-      } else {
-        const int wall = -j - 1;
-        wj = wall_dof[wall];
-        gw = w.walls[wall].normal;
-        if (wj < 0) known = w.walls[wall].velocity * dt;
-      }
-      (void)L;
-      const Mat3 kc = weight * li.kc;
-      const Vec3 f0 = weight * (li.f0 + li.kc * known);
-      if (bi >= 0) {
-        add_block(6 * bi, 6 * bi, Eigen::Matrix<double, 6, 6>(gi.transpose() * kc * gi));
-        f.segment<6>(6 * bi) += gi.transpose() * f0;
-      }
-      if (bj >= 0) {
-        add_block(6 * bj, 6 * bj, Eigen::Matrix<double, 6, 6>(gj.transpose() * kc * gj));
-        f.segment<6>(6 * bj) -= gj.transpose() * f0;
-        if (bi >= 0) {
-          const Eigen::Matrix<double, 6, 6> kij = -(gi.transpose() * kc * gj);
-          add_block(6 * bi, 6 * bj, kij);
-          add_block(6 * bj, 6 * bi, kij.transpose());
-        }
-      }
-      if (wj >= 0) {
-        add_block(wj, wj, Eigen::Matrix<double, 1, 1>(gw.transpose() * kc * gw));
-        f[wj] -= gw.dot(f0);
-        if (bi >= 0) {
-          const Eigen::Matrix<double, 6, 1> kiw = -(gi.transpose() * kc * gw);
-          add_block(6 * bi, wj, kiw);
-          add_block(wj, 6 * bi, kiw.transpose());
-        }
-      }
+  // Every linearised contact enters K, a released one with zero weight, so that K keeps one sparsity
+  // pattern through the active-set passes and from step to step: the factorisation's ordering and symbolic
+  // analysis are then done once (see solve). Its bodies, lever arms and loaded wall are fixed for the step.
+  std::vector<ContactLink> links;
+  std::vector<Mat3> link_kc;
+  std::vector<Vec3> link_f0;
+  std::vector<int64_t> link_pair;  // the pair each link is
+  for (size_t k = 0; k < np; ++k) {
+    if (!lin_valid[k]) continue;
+    const int32_t i = C.i[k], j = C.j[k];
+    const Vec3& n = normal[k];
+    const double half = 0.5 * overlap[k];
+    const Vec3 contact = P.pos[i] + (P.radius[i] - half) * n;
+    ContactLink c;
+    c.body_i = body_of[i];
+    c.arm_i = contact - body_centre(i);
+    Vec3 known = Vec3::Zero();  // prescribed displacement of j's side (moving walls)
+    if (j >= 0) {
+      c.body_j = body_of[j];
+      // j's centre seen from i's side of a periodic boundary: use the lever arm from j's own centre.
+      c.arm_j = P.clump[j] >= 0 ? Vec3(P.pos[j] - body_centre(j) - (P.radius[j] - half) * n)
+                                : Vec3(-(P.radius[j] - half) * n);
+    } else {
+      const int wall = -j - 1;
+      if (wall_dof[wall] >= 0) c.wall = wall_dof[wall] - 6 * nb, c.wall_normal = w.walls[wall].normal;
+      else known = w.walls[wall].velocity * dt;
     }
+    links.push_back(c);
+    link_kc.push_back(lin[k].kc);
+    link_f0.push_back(lin[k].f0 + lin[k].kc * known);
+    link_pair.push_back(int64_t(k));
+  }
+  if (!assembly_) assembly_ = std::make_unique<StiffnessAssembly>();
+  assembly_->layout(nb, int(loads.size()), links);
+  std::vector<double> weight(links.size());
+  Eigen::VectorXd f;
+  for (int pass = 0; pass < opt_.active_set_passes; ++pass) {
+    size_t in_use = 0;
+    for (size_t l = 0; l < links.size(); ++l) {
+      const bool used = use[size_t(link_pair[l])];
+      weight[l] = used ? 1.0 : 0.0;
+      in_use += used;
+    }
+    assembly_->assemble(links, link_kc, link_f0, weight, f);
+    Eigen::SparseMatrix<double>& K = assembly_->matrix();
     // External loads: gravity on bodies, the prescribed stress on loaded walls (pushing along their normal).
     if (w.settings.gravity.squaredNorm() > 0) {
       for (size_t p = 0; p < P.size(); ++p)
@@ -738,6 +639,9 @@ QuasiStaticStats QuasiStaticSolver::advance(double dt, const std::vector<WallLoa
     // the step cap, not a stiffness. Weaker ties move the start of the ramp, where the specimen springs back
     // under almost no load and loose clumps under the platen set its height (1e-7: 2.6% at 10 s, 0.67% at 3 h;
     // bench/README.md "Why the ramp's start has no unique answer"): the tie picks one of many near-equilibria.
+    double* entry = K.valuePtr();
+    Eigen::VectorXd diag(ndof);
+    for (int d = 0; d < ndof; ++d) diag[d] = entry[assembly_->diagonal_entry(d)];
     double mean_t = 0, mean_r = 0;
     int cnt_t = 0, cnt_r = 0;
     for (int d = 0; d < 6 * nb; ++d) {
@@ -747,9 +651,9 @@ QuasiStaticStats QuasiStaticSolver::advance(double dt, const std::vector<WallLoa
     mean_t = cnt_t ? mean_t / cnt_t : 1.0;
     mean_r = cnt_r ? mean_r / cnt_r : 1.0;
     for (int d = 0; d < 6 * nb; ++d)
-      trip.emplace_back(d, d, d % 6 < 3 ? 1e-10 * mean_t : 1e-10 * mean_r + opt_.spin_regularisation * diag[d]);
-    for (size_t l = 0; l < loads.size(); ++l) trip.emplace_back(6 * nb + int(l), 6 * nb + int(l), 1e-10 * mean_t);
-    const Eigen::SparseMatrix<double>& K = assemble(ndof);
+      entry[assembly_->diagonal_entry(d)] +=
+          d % 6 < 3 ? 1e-10 * mean_t : 1e-10 * mean_r + opt_.spin_regularisation * diag[d];
+    for (size_t l = 0; l < loads.size(); ++l) entry[assembly_->diagonal_entry(6 * nb + int64_t(l))] += 1e-10 * mean_t;
 
     walls_ = Eigen::Index(loads.size());
     solve(K, f, dt, pass, !advance_time, q, stats);

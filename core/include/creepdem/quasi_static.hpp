@@ -143,6 +143,7 @@ struct QuasiStaticStats {
 bool multigrid_available();
 
 class AmgPreconditioner;
+class StiffnessAssembly;
 
 class QuasiStaticSolver {
  public:
@@ -182,14 +183,7 @@ class QuasiStaticSolver {
   std::vector<int> pattern_outer_, pattern_inner_;  // K's sparsity pattern the factor was analysed for
   bool direct_refused_ = false;  // the factor was predicted above direct_max_bytes: conjugate gradients from then on
   Eigen::VectorXd last_solution_;  // warm start: creep increments change slowly from step to step
-  std::vector<Eigen::Triplet<double>> triplets_;  // K's entries (see advance), kept for their memory
-  // K from the triplets, by a map from the last sorted assembly when the triplets' rows and columns are those
-  // of that one (no contact gained or lost since): see assemble.
-  const Eigen::SparseMatrix<double>& assemble(Eigen::Index n);
-  Eigen::SparseMatrix<double> assembled_;
-  std::vector<int32_t> assembly_rows_, assembly_cols_;  // per triplet of the last sorted assembly: row, column
-  // Per entry of K (in its value order): its triplets, entry_triplets_[entry_start_[e] .. entry_start_[e + 1]).
-  std::vector<int32_t> entry_start_, entry_triplets_;
+  std::unique_ptr<StiffnessAssembly> assembly_;  // K's pattern for this step, and its values (see advance)
   std::vector<std::unique_ptr<World>> snapshots_;  // states before a step, one per halving depth (see step_within)
   double last_dt_ = 1;
 };
