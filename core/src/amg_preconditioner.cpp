@@ -197,7 +197,9 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
     for (int l = 0; l < levels; ++l) A[size_t(l)] = view(hypre_ParAMGDataAArray(data)[l]);
     for (int l = 0; l + 1 < levels; ++l) P[size_t(l)] = view(hypre_ParAMGDataPArray(data)[l]);
     m.ours = std::make_unique<ChebyshevVCycle>();
-    m.ours->setup(A, P, 2, 0.3);
+    // The finest level is K in the bodies' new order (whole bodies, walls last): 6 x 6 blocks but the walls'.
+    const Eigen::Index body_unknowns = n - walls;
+    m.ours->setup(A, P, 2, 0.3, body_unknowns % 6 == 0 ? int(body_unknowns / 6) : 0);
   }
 }
 

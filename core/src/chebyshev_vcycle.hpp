@@ -9,11 +9,19 @@
 // by power iterations; the margin because they approach it from below), as hypre's relax type 16 does in the
 // symmetrically scaled matrix.
 //
+// The finest level, most of the cycle's work, is multiplied a 6 x 6 block at a time, its values in single
+// precision (block_rows.hpp): a V-cycle only has to precondition (conjugate gradients check the residual in
+// double), and it stays one fixed symmetric linear operator. On one full-fidelity K (two threads): 91 iterations
+// to 1e-3 either way, 4.41-4.43 s against 5.83-5.93 s entry by entry (bench/README.md "Creep time to solution").
+//
 // Internal to the engine (core/src), header-only so that a test can check it without hypre.
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
+
+#include "block_rows.hpp"
+
 #include <cmath>
 #include <vector>
 
@@ -30,11 +38,15 @@ class ChebyshevVCycle {
     const double* value = nullptr;
     Map map() const { return Map(rows, cols, nnz, outer, inner, value); }
   };
-  // levels[l] the matrix of level l; interpolation[l] from level l + 1 to l (hypre's P).
+  // levels[l] the matrix of level l; interpolation[l] from level l + 1 to l (hypre's P). With bodies > 0, the
+  // finest level's first 6 x bodies rows and columns are 6 x 6 blocks (see block_rows.hpp).
   void setup(const std::vector<CsrView>& levels, const std::vector<CsrView>& interpolation, int degree,
-             double fraction) {
+             double fraction, int bodies = 0) {
     A_ = levels, P_ = interpolation, degree_ = degree;
     const size_t L = A_.size();
+    finest_ = BlockRows();
+    if (bodies > 0 && L > 0) finest_.build(A_[0].rows, A_[0].outer, A_[0].inner, A_[0].value, bodies);
+
     Pt_.assign(L > 0 ? L - 1 : 0, RowMatrix());
     for (size_t l = 0; l + 1 < L; ++l) Pt_[l] = RowMatrix(P_[l].map().transpose());
     inv_diag_.resize(L), lo_.resize(L), hi_.resize(L), b_.resize(L), x_.resize(L), r_.resize(L), d_.resize(L);
@@ -55,7 +67,7 @@ class ChebyshevVCycle {
         for (int i = 0; i < a.rows; ++i) v[i] += 0.5 * std::sin(double(i));  // a fixed start, not an eigenvector
         double lambda = 1;
         for (int it = 0; it < 12; ++it) {
-          w.noalias() = a.map() * v;
+          product(l, v, w);
           w.array() *= inv_diag_[l].array();
           lambda = w.norm() / v.norm();
           v = w / w.norm();
@@ -82,13 +94,29 @@ class ChebyshevVCycle {
       return;
     }
     smooth(l, true);
-    // residual and its restriction
-    r_[l] = b_[l];
-    r_[l].noalias() -= A_[l].map() * x_[l];
+    residual(l, b_[l], x_[l], r_[l]);  // and its restriction
     b_[l + 1].noalias() = Pt_[l] * r_[l];
     cycle(l + 1);
     x_[l].noalias() += P_[l].map() * x_[l + 1];
     smooth(l, false);
+  }
+  // y = A_l x, r = b - A_l x, rows split among the threads.
+  template <bool kResidual>
+  void rows_times(size_t l, const Eigen::VectorXd* b, const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
+    if (l == 0 && !finest_.empty()) return finest_.times<kResidual>(b, x, y);
+    const CsrView& a = A_[l];
+    const double* value = a.value;
+    y.resize(a.rows);
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < a.rows; ++i) {
+      double sum = 0;
+      for (int k = a.outer[i]; k < a.outer[i + 1]; ++k) sum += value[k] * x[a.inner[k]];
+      y[i] = kResidual ? (*b)[i] - sum : sum;
+    }
+  }
+  void product(size_t l, const Eigen::VectorXd& x, Eigen::VectorXd& y) const { rows_times<false>(l, nullptr, x, y); }
+  void residual(size_t l, const Eigen::VectorXd& b, const Eigen::VectorXd& x, Eigen::VectorXd& r) const {
+    rows_times<true>(l, &b, x, r);
   }
   // Chebyshev iteration of degree_ on A x = b with D^-1 (x from zero when `from_zero`).
   void smooth(size_t l, bool from_zero) {
@@ -98,8 +126,8 @@ class ChebyshevVCycle {
     Eigen::VectorXd &x = x_[l], &r = r_[l], &d = d_[l];
     const Eigen::VectorXd& inv = inv_diag_[l];
     const Eigen::Index n = x.size();
-    r = b_[l];
-    if (!from_zero) r.noalias() -= A_[l].map() * x;
+    if (from_zero) r = b_[l];
+    else residual(l, b_[l], x, r);
 #pragma omp parallel for schedule(static)
     for (Eigen::Index i = 0; i < n; ++i) {
       d[i] = inv[i] * r[i] / theta;
@@ -107,7 +135,7 @@ class ChebyshevVCycle {
     }
     for (int k = 1; k < degree_; ++k) {
       w_.resize(n);
-      w_.noalias() = A_[l].map() * d;
+      product(l, d, w_);
       const double rho_next = 1 / (2 * sigma - rho);
       const double c1 = rho_next * rho, c2 = 2 * rho_next / delta;
 #pragma omp parallel for schedule(static)
@@ -121,6 +149,7 @@ class ChebyshevVCycle {
   }
   std::vector<CsrView> A_, P_;
   std::vector<RowMatrix> Pt_;
+  BlockRows finest_;  // the finest level in blocks, when setup was told its bodies
   std::vector<Eigen::VectorXd> inv_diag_, b_, x_, r_, d_;
   std::vector<double> lo_, hi_;
   Eigen::VectorXd w_;
