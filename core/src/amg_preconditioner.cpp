@@ -73,10 +73,9 @@ struct AmgPreconditioner::Impl {
   Eigen::Index n = 0;
   std::vector<HYPRE_BigInt> index;  // 0 .. n-1: the rows of K and of a vector, for hypre's IJ calls
   std::vector<int> unknown;  // hypre's row i is K's unknown[i] (body_order.hpp)
-  mutable std::vector<double> in, out;  // a vector in hypre's order
   // AmgSmoother::chebyshev: our cycle over hypre's hierarchy (chebyshev_vcycle.hpp) instead of hypre's own.
   std::unique_ptr<ChebyshevVCycle> ours;
-  mutable Eigen::VectorXd ours_in, ours_out;
+  mutable Eigen::VectorXd in, out;  // a vector in hypre's order
 
   void release() {
     ours.reset();
@@ -206,25 +205,22 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
 void AmgPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
   const Impl& m = *impl_;
   if (!m.amg || r.size() != m.n) throw Error("multigrid preconditioner applied before its set-up");
+  // Into hypre's numbering (body_order.hpp), one cycle, and back.
+  m.in.resize(m.n), m.out.resize(m.n);
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index i = 0; i < m.n; ++i) m.in[i] = r[m.unknown[size_t(i)]];
   if (m.ours) {
-    m.ours_in.resize(m.n);
-#pragma omp parallel for schedule(static)
-    for (Eigen::Index i = 0; i < m.n; ++i) m.ours_in[i] = r[m.unknown[size_t(i)]];
-    m.ours->apply(m.ours_in, m.ours_out);
-    z.resize(m.n);
-#pragma omp parallel for schedule(static)
-    for (Eigen::Index i = 0; i < m.n; ++i) z[m.unknown[size_t(i)]] = m.ours_out[i];
-    return;
+    m.ours->apply(m.in, m.out);
+  } else {
+    // The cycle starts from zero: it is then a fixed linear operator, as conjugate gradients require.
+    HYPRE_ParVectorSetConstantValues(m.x, 0.0);
+    check(HYPRE_IJVectorSetValues(m.b_ij, HYPRE_Int(m.n), m.index.data(), m.in.data()), "multigrid right-hand side");
+    check(HYPRE_BoomerAMGSolve(m.amg, m.A, m.b, m.x), "multigrid cycle");
+    check(HYPRE_IJVectorGetValues(m.x_ij, HYPRE_Int(m.n), m.index.data(), m.out.data()), "multigrid result");
   }
-  // The cycle starts from zero: it is then a fixed linear operator, as conjugate gradients require.
-  HYPRE_ParVectorSetConstantValues(m.x, 0.0);
-  m.in.resize(size_t(m.n)), m.out.resize(size_t(m.n));
-  for (Eigen::Index i = 0; i < m.n; ++i) m.in[size_t(i)] = r[m.unknown[size_t(i)]];
-  check(HYPRE_IJVectorSetValues(m.b_ij, HYPRE_Int(m.n), m.index.data(), m.in.data()), "multigrid right-hand side");
-  check(HYPRE_BoomerAMGSolve(m.amg, m.A, m.b, m.x), "multigrid cycle");
-  check(HYPRE_IJVectorGetValues(m.x_ij, HYPRE_Int(m.n), m.index.data(), m.out.data()), "multigrid result");
   z.resize(m.n);
-  for (Eigen::Index i = 0; i < m.n; ++i) z[m.unknown[size_t(i)]] = m.out[size_t(i)];
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index i = 0; i < m.n; ++i) z[m.unknown[size_t(i)]] = m.out[i];
 }
 
 #else  // built without hypre
