@@ -16,6 +16,13 @@
 
 namespace creepdem {
 
+// sum + row i of a compressed-row matrix times x, its entries added in order.
+inline double add_row_times(double sum, const int* outer, const int* inner, const double* value, const double* x,
+                            int i) {
+  for (int k = outer[i]; k < outer[i + 1]; ++k) sum += value[k] * x[inner[k]];
+  return sum;
+}
+
 class BlockRows {
  public:
   // From compressed rows (columns in any order within a row; a block missing entries gets zeros there). A block
@@ -95,16 +102,13 @@ class BlockRows {
       }
       for (int r = 0; r < 6; ++r) {
         const int i = 6 * body + r;
-        for (int k = rest_outer_[size_t(i)]; k < rest_outer_[size_t(i) + 1]; ++k)
-          sum[r] += rest_value_[size_t(k)] * xs[rest_inner_[size_t(k)]];
-        y[i] = kResidual ? (*b)[i] - sum[r] : sum[r];
+        const double row = add_row_times(sum[r], rest_outer_.data(), rest_inner_.data(), rest_value_.data(), xs, i);
+        y[i] = kResidual ? (*b)[i] - row : row;
       }
     }
     for (int i = 6 * bodies_; i < rows_; ++i) {  // the walls' rows: few, long
-      double sum = 0;
-      for (int k = rest_outer_[size_t(i)]; k < rest_outer_[size_t(i) + 1]; ++k)
-        sum += rest_value_[size_t(k)] * xs[rest_inner_[size_t(k)]];
-      y[i] = kResidual ? (*b)[i] - sum : sum;
+      const double row = add_row_times(0.0, rest_outer_.data(), rest_inner_.data(), rest_value_.data(), xs, i);
+      y[i] = kResidual ? (*b)[i] - row : row;
     }
   }
 

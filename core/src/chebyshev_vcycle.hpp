@@ -105,13 +105,11 @@ class ChebyshevVCycle {
   void rows_times(size_t l, const Eigen::VectorXd* b, const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
     if (l == 0 && !finest_.empty()) return finest_.times<kResidual>(b, x, y);
     const CsrView& a = A_[l];
-    const double* value = a.value;
     y.resize(a.rows);
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < a.rows; ++i) {
-      double sum = 0;
-      for (int k = a.outer[i]; k < a.outer[i + 1]; ++k) sum += value[k] * x[a.inner[k]];
-      y[i] = kResidual ? (*b)[i] - sum : sum;
+      const double row = add_row_times(0.0, a.outer, a.inner, a.value, x.data(), i);
+      y[i] = kResidual ? (*b)[i] - row : row;
     }
   }
   void product(size_t l, const Eigen::VectorXd& x, Eigen::VectorXd& y) const { rows_times<false>(l, nullptr, x, y); }
@@ -134,7 +132,6 @@ class ChebyshevVCycle {
       x[i] = from_zero ? d[i] : x[i] + d[i];
     }
     for (int k = 1; k < degree_; ++k) {
-      w_.resize(n);
       product(l, d, w_);
       const double rho_next = 1 / (2 * sigma - rho);
       const double c1 = rho_next * rho, c2 = 2 * rho_next / delta;

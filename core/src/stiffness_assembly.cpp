@@ -105,6 +105,8 @@ void StiffnessAssembly::layout(int bodies, int walls, const std::vector<ContactL
   int* inner = K_.innerIndexPtr();
   for (size_t c = 0; c < height.size(); ++c) outer[c] = int(height[c]);
   diagonal_.resize(size_t(n));
+  // Each body's blocks again (blocks_of) rather than every body's lists kept from the pass above: a few entries a
+  // body, sorted in cache, against a vector per body.
   for_each_body(bodies, links, [&](int32_t b, int64_t, int64_t, const std::vector<int32_t>& near,
                                    const std::vector<int32_t>& touched) {
     for (int d = 0; d < 6; ++d) {
