@@ -12,7 +12,12 @@ import sys
 
 
 def load(path):
-    rows = [r for r in csv.DictReader(open(path)) if r["curve"] == "simulated"]
+    # A run's curves.csv holds the curve "simulated" among others; a dataset (datasets/*.csv) holds one curve.
+    rows = list(csv.DictReader(open(path)))
+    if any(r["curve"] == "simulated" for r in rows):
+        rows = [r for r in rows if r["curve"] == "simulated"]
+    elif len({r["curve"] for r in rows}) != 1:
+        raise SystemExit(f"{path}: no curve 'simulated' and more than one curve: which to compare is unclear")
     return [float(r["time_s"]) for r in rows], [float(r["strain"]) for r in rows]
 
 

@@ -4,7 +4,8 @@
 # results section of bench/README.md) with medians, ranges, the ratio of particle-steps per second, the
 # 1 -> 2 scaling, the check values, and this machine's memory bandwidth (membw.c of the anchors).
 #
-# Usage: bench/run_compare.sh [--build DIR] [--native-build DIR] [--steps N] [--reps R] [--anchors DIR] [--studies]
+# Usage: bench/run_compare.sh [--build DIR] [--native-build DIR] [--steps N] [--reps R] [--anchors DIR]
+#                             [--studies] [--full]
 #   --build DIR         creepdem build tree with bin/creepdem and plugins/ (default: build-bench, else build)
 #   --native-build DIR  a second tree configured with -DCREEPDEM_NATIVE=ON, reported as its own rows
 #   --steps N           time steps per run (default 5000, the anchors' benchmark)
@@ -13,6 +14,7 @@
 #                       LAMMPS runs on a copy)
 #   --studies           then the studies' wall times too (bench/run_studies.sh, about 10 more minutes): the
 #                       whole results section of bench/README.md from one command
+#   --full              with --studies: creep_validation at full fidelity too (about 20 more minutes)
 # Needs: lmp and mpirun (Debian's lammps package), gcc (for membw), python3.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -23,6 +25,7 @@ steps=5000
 reps=3
 anchors=/work/shared/anchors/perf
 studies=0
+full_args=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$2; shift 2 ;;
@@ -31,7 +34,8 @@ while [ $# -gt 0 ]; do
     --reps) reps=$2; shift 2 ;;
     --anchors) anchors=$2; shift 2 ;;
     --studies) studies=1; shift ;;
-    -h|--help) sed -n 2,17p "$0"; exit 0 ;;
+    --full) full_args=(--full); shift ;;
+    -h|--help) sed -n 2,19p "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -172,5 +176,5 @@ if fma: print(f"* FMA peak-ish, one core: {float(fma.group(1)):.1f} GFLOP/s")
 EOF
 if [ "$studies" = 1 ]; then
   echo
-  bash "$here/run_studies.sh" --build "$build" --reps "$reps"
+  bash "$here/run_studies.sh" --build "$build" --reps "$reps" "${full_args[@]}"
 fi

@@ -5,24 +5,30 @@
 # 50,000 steps; one run, ~100 s) and the same two at default fidelity on 2 threads (one run each, ~17 min: there
 # the growing steps converge at dt_growth 1e-5; at 3e-5 the inertia guard warns and the curve dips 1.14%), with
 # their strain against the quasi-static curve, and pipelines/paper.yaml at default with and without --jobs.
-# (creep_validation at full fidelity takes ~17 min of both cores and is measured by hand: bench/README.md.)
+# With --full, creep_validation at full fidelity (the paper's 40 x 40 x 80 mm specimen, quasi-static) too, once on
+# 2 threads and once on 1 (~8 and ~11 minutes, 4.3 GB of memory). The explicit integrator is not run at full
+# fidelity: at the settings that converge at default fidelity it would take, scaled from that run (21x the
+# particles, a third of the time step), some 16 hours here.
 #
-# Usage: bench/run_studies.sh [--build DIR] [--reps R] [--no-paper]
+# Usage: bench/run_studies.sh [--build DIR] [--reps R] [--no-paper] [--full]
 #   --build DIR   creepdem build tree (default: build)
 #   --reps R      runs of each creep_validation configuration, median reported (default 3)
 #   --no-paper    skip paper.yaml (about 7 minutes on 2 cores)
+#   --full        add the full-fidelity quasi-static rows (about 20 more minutes)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(dirname "$here")
 build="$root/build"
 reps=3
 paper=1
+full=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$(cd "$2" && pwd); shift 2 ;;
     --reps) reps=$2; shift 2 ;;
     --no-paper) paper=0; shift ;;
-    -h|--help) sed -n 2,10p "$0"; exit 0 ;;
+    --full) full=1; shift ;;
+    -h|--help) sed -n 2,15p "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -74,9 +80,13 @@ converged_default="default, explicit dt_growth 1e-5, ramp 50000 steps"
 row "default, explicit dt 0.5 s" 2 --set stages.loading.integrator=dynamic
 row "$converged_default" 2 --set stages.loading.integrator=dynamic --set stages.loading.dt_growth=1e-5 \
   --set stages.loading.dt=5s --set stages.loading.ramp_steps=50000
+if [ "$full" = 1 ]; then
+  row "full, quasi-static" 2 --fidelity full
+  row "full, quasi-static" 1 --fidelity full
+fi
 reps=$reps_all
 echo
-echo "(The explicit rows: one run each.) Explicit against quasi-static at the same fidelity and thread count, strain at"
+echo "(The explicit rows$([ "$full" = 1 ] && echo " and the full-fidelity ones"): one run each.) Explicit against quasi-static at the same fidelity and thread count, strain at"
 echo "the quasi-static sample times (\`bench/compare_curves.py\`; from 10 s = the end of the ramp):"
 for explicit in "quick, explicit dt 0.5 s" "$converged"; do
   echo
@@ -90,6 +100,18 @@ for explicit in "default, explicit dt 0.5 s" "$converged_default"; do
   echo
   python3 "$here/compare_curves.py" "$work/default, quasi-static_2.csv" "$work/${explicit}_2.csv" 3 10 886 | sed 's/^/    /'
 done
+if [ "$full" = 1 ]; then
+  echo
+  echo "full, quasi-static: 1 thread against 2 (the same numbers are expected: the runs do not depend on the thread count):"
+  echo
+  python3 "$here/compare_curves.py" "$work/full, quasi-static_2.csv" "$work/full, quasi-static_1.csv" 3 10 886 | \
+    sed 's/^/    /'
+  echo
+  echo "full, quasi-static (2 threads) against datasets/creep_validation_full_fidelity.csv:"
+  echo
+  python3 "$here/compare_curves.py" "$root/datasets/creep_validation_full_fidelity.csv" \
+    "$work/full, quasi-static_2.csv" 3 10 886 | sed 's/^/    /'
+fi
 if [ "$paper" = 1 ]; then
   echo
   echo "| paper.yaml at default (27 creep tests) | wall |"
