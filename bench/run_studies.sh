@@ -86,8 +86,9 @@ if [ "$full" = 1 ]; then
 fi
 reps=$reps_all
 echo
-echo "(The explicit rows$([ "$full" = 1 ] && echo " and the full-fidelity ones"): one run each.) Explicit against quasi-static at the same fidelity and thread count, strain at"
-echo "the quasi-static sample times (\`bench/compare_curves.py\`; from 10 s = the end of the ramp):"
+echo "(The explicit rows$([ "$full" = 1 ] && echo " and the full-fidelity ones"): one run each.)"
+echo "Explicit against quasi-static at the same fidelity and thread count, strain at the quasi-static sample times"
+echo "(\`bench/compare_curves.py\`; from 10 s = the end of the ramp):"
 for explicit in "quick, explicit dt 0.5 s" "$converged"; do
   echo
   echo "$explicit:"
@@ -102,7 +103,7 @@ for explicit in "default, explicit dt 0.5 s" "$converged_default"; do
 done
 if [ "$full" = 1 ]; then
   echo
-  echo "full, quasi-static: 1 thread against 2 (the same numbers are expected: the runs do not depend on the thread count):"
+  echo "full, quasi-static: 1 thread against 2 (the same numbers expected: a run does not depend on its thread count):"
   echo
   python3 "$here/compare_curves.py" "$work/full, quasi-static_2.csv" "$work/full, quasi-static_1.csv" 3 10 886 | \
     sed 's/^/    /'
