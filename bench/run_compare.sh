@@ -12,7 +12,7 @@
 #   --reps R            repetitions of every configuration (default 3)
 #   --anchors DIR       the anchors' perf folder (default /work/shared/anchors/perf; read-only is fine:
 #                       LAMMPS runs on a copy)
-#   --studies           then the studies' wall times too (bench/run_studies.sh, about 10 more minutes): the
+#   --studies           then the studies' wall times too (bench/run_studies.sh, about 25 more minutes): the
 #                       whole results section of bench/README.md from one command
 #   --full              with --studies: creep_validation at full fidelity too (about 20 more minutes)
 # Needs: lmp and mpirun (Debian's lammps package), gcc (for membw), python3.

@@ -8,7 +8,7 @@
 # With --full, creep_validation at full fidelity (the paper's 40 x 40 x 80 mm specimen, quasi-static) too, once on
 # 2 threads and once on 1 (~8 and ~11 minutes, 4.3 GB of memory). The explicit integrator is not run at full
 # fidelity: at the settings that converge at default fidelity it would take, scaled from that run (21x the
-# particles, a third of the time step), some 16 hours here.
+# particles, a third of the time step), some 15 hours here.
 #
 # Usage: bench/run_studies.sh [--build DIR] [--reps R] [--no-paper] [--full]
 #   --build DIR   creepdem build tree (default: build)
