@@ -124,3 +124,18 @@ BOOST_AUTO_TEST_CASE(the_cycle_preconditions_conjugate_gradients) {
   BOOST_TEST_MESSAGE("iterations to 1e-8: " << plain << " without, " << cycled << " with the cycle");
   BOOST_TEST(cycled < plain / 3);
 }
+
+// A level without stiffness (bodies without contacts: every entry zero) gives the power iterations nothing to
+// grow; the cycle must still be a finite operator (here zero), not NaN from an empty Chebyshev interval.
+BOOST_AUTO_TEST_CASE(a_level_without_stiffness_gives_a_finite_cycle) {
+  RowMatrix A = fine_matrix(), P = aggregation();
+  for (int k = 0; k < A.nonZeros(); ++k) A.valuePtr()[k] = 0.0;
+  RowMatrix Ac = RowMatrix(P.transpose() * A * P);
+  A.makeCompressed(), P.makeCompressed(), Ac.makeCompressed();
+  creepdem::ChebyshevVCycle cycle;
+  cycle.setup({view(A), view(Ac)}, {view(P)}, 2, 0.3);
+  Eigen::VectorXd z;
+  cycle.apply(random_vector(int(A.rows()), 4), z);
+  BOOST_TEST(z.allFinite());
+  BOOST_TEST(z.norm() == 0.0);
+}

@@ -22,6 +22,7 @@
 
 #include "block_rows.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -62,16 +63,7 @@ class ChebyshevVCycle {
       }
       b_[l].setZero(a.rows), x_[l].setZero(a.rows), r_[l].setZero(a.rows), d_[l].setZero(a.rows);
       if (l + 1 < L) {
-        // Largest eigenvalue of D^-1 A by power iterations (a lower bound, hence the margin).
-        Eigen::VectorXd v = Eigen::VectorXd::Ones(a.rows), w(a.rows);
-        for (int i = 0; i < a.rows; ++i) v[i] += 0.5 * std::sin(double(i));  // a fixed start, not an eigenvector
-        double lambda = 1;
-        for (int it = 0; it < 12; ++it) {
-          product(l, v, w);
-          w.array() *= inv_diag_[l].array();
-          lambda = w.norm() / v.norm();
-          v = w / w.norm();
-        }
+        const double lambda = largest_eigenvalue(l);
         hi_[l] = 1.1 * lambda, lo_[l] = fraction * hi_[l];
       }
     }
@@ -99,6 +91,32 @@ class ChebyshevVCycle {
     cycle(l + 1);
     x_[l].noalias() += P_[l].map() * x_[l + 1];
     smooth(l, false);
+  }
+  // Largest eigenvalue of D^-1 A_l by power iterations (a lower bound: hence the caller's margin). Should they
+  // give no positive finite number (the start has no part along the image of D^-1 A_l: a level without
+  // stiffness), Gershgorin's bound, max_i sum_j |a_ij| / a_ii, which no eigenvalue exceeds; and 1 where that is
+  // zero too (every row's D^-1 is then 0, and so is the smoothing): the Chebyshev interval must not be empty.
+  double largest_eigenvalue(size_t l) {
+    const CsrView& a = A_[l];
+    Eigen::VectorXd v = Eigen::VectorXd::Ones(a.rows), w(a.rows);
+    for (int i = 0; i < a.rows; ++i) v[i] += 0.5 * std::sin(double(i));  // a fixed start, not an eigenvector
+    double lambda = 1;
+    for (int it = 0; it < 12; ++it) {
+      product(l, v, w);
+      w.array() *= inv_diag_[l].array();
+      const double length = w.norm();
+      lambda = length / v.norm();
+      if (!(length > 0) || !std::isfinite(length)) break;
+      v = w / length;
+    }
+    if (lambda > 0 && std::isfinite(lambda)) return lambda;
+    double bound = 0;
+    for (int i = 0; i < a.rows; ++i) {
+      double row = 0;
+      for (int k = a.outer[i]; k < a.outer[i + 1]; ++k) row += std::abs(a.value[k]);
+      bound = std::max(bound, row * inv_diag_[l][i]);
+    }
+    return bound > 0 && std::isfinite(bound) ? bound : 1.0;
   }
   // y = A_l x, r = b - A_l x, rows split among the threads.
   template <bool kResidual>
