@@ -95,7 +95,7 @@ double max_clump_overlap(const World& w) {
 // The coarse aggregates of the quick-fidelity specimen in the full box, built once.
 struct FullBoxClumps {
   std::unique_ptr<Run> run;
-  std::vector<double> coarse_diameters, densities, box;
+  std::vector<double> coarse_diameters, clump_diameters, densities, box;  // clump_diameters: in engine order
   double clump_overlap = 0;       // largest overlap between members of different clumps, m
   double outside_box = 0;         // largest distance a member sticks out of the box, m
   double clump_volume_error = 0;  // largest |engine union volume / (pi d^3 / 6) - 1|
@@ -112,13 +112,14 @@ const FullBoxClumps& full_box() {
     s.densities = r.host.arrays.at("densities");
     s.box = r.host.arrays.at("box");
     r.stage("clumps");
+    s.clump_diameters = r.host.arrays.at("clump_diameters");
     s.clump_overlap = max_clump_overlap(w);
     for (size_t p = 0; p < w.particles.size(); ++p)
       for (int d = 0; d < 3; ++d)
         s.outside_box = std::max({s.outside_box, w.particles.radius[p] - w.particles.pos[p][d],
                                   w.particles.pos[p][d] + w.particles.radius[p] - s.box[d]});
-    for (size_t c = 0; c < w.clumps.size() && c < s.coarse_diameters.size(); ++c) {
-      const double d = s.coarse_diameters[c];
+    for (size_t c = 0; c < w.clumps.size() && c < s.clump_diameters.size(); ++c) {
+      const double d = s.clump_diameters[c];
       s.clump_volume_error = std::max(
           s.clump_volume_error, std::abs(w.clumps[c].mass / s.densities[0] / (M_PI / 6 * d * d * d) - 1));
     }
@@ -144,8 +145,10 @@ SmallSpecimen build_small(uint64_t seed) {
   r.stage("gradation", {{"mortar_diameter", num(4e-3)}, {"lx", num(0.016)}, {"ly", num(0.016)}, {"lz", num(0.032)}});
   s.rho_aggregate = r.host.arrays.at("densities").at(0);
   s.box_volume = 0.016 * 0.016 * 0.032;
-  r.stage("clumps");
-  r.stage("mortar_fill");
+  // The cell order from the first sphere on (by default only from 20,000: this specimen would keep the order of
+  // insertion), so that contacting_mortar_spheres_have_close_indices checks it.
+  r.stage("clumps", {{"cell_order_from", num(0)}});
+  r.stage("mortar_fill", {{"cell_order_from", num(0)}});
   s.porosity_after_fill = 1 - solid_volume(w, s.rho_aggregate) / s.box_volume;
   std::vector<int> contacts(w.particles.size(), 0);
   for (size_t k = 0; k < w.pairs.size(); ++k)
@@ -260,6 +263,26 @@ BOOST_AUTO_TEST_CASE(clumps_fill_the_coarse_fraction_without_overlap) {
   BOOST_TEST(r.result("members_per_clump_mean") == 5.5, tt::tolerance(0.05));
 }
 
+// The clumps (59,000 member spheres, above cell_order_from's default) go to the engine in cell order of their
+// centres: a clump's nearest neighbour in space is near it
+// in index too (in random order, as placed, the index distance would be about n/3 on average, and under n/10
+// for a fifth of the clumps only).
+BOOST_AUTO_TEST_CASE(clumps_close_in_space_get_close_indices) {
+  const World& w = full_box().run->host.world;
+  const size_t n = w.clumps.size();
+  BOOST_TEST_REQUIRE(n > 5000u);
+  size_t near_in_index = 0;
+  for (size_t c = 0; c < n; ++c) {
+    size_t nearest = c;
+    double best = 1e300;
+    for (size_t d = 0; d < n; ++d)
+      if (d != c && (w.clumps[d].pos - w.clumps[c].pos).squaredNorm() < best)
+        best = (w.clumps[d].pos - w.clumps[c].pos).squaredNorm(), nearest = d;
+    near_in_index += (nearest > c ? nearest - c : c - nearest) < n / 10;
+  }
+  BOOST_TEST(double(near_in_index) / double(n) >= 0.9);
+}
+
 BOOST_AUTO_TEST_CASE(gradation_of_the_full_box_matches_table1_at_the_resolved_sieves) {
   // Before the mortar exists, the fine aggregate is what the designed air voids leave for the mortar.
   const auto g = gradation_of(*full_box().run, 0.04);
@@ -282,6 +305,25 @@ BOOST_AUTO_TEST_CASE(mortar_reaches_the_target_porosity_and_floats_are_gone) {
   BOOST_TEST(s.run->result("porosity") == s.porosity_after_fill, tt::tolerance(1e-9));
   BOOST_TEST(s.below_min_contacts <= 0.02);
   BOOST_TEST(s.run->host.arrays.at("specimen_height").at(0) == 0.032, tt::tolerance(1e-12));
+}
+
+// The mortar spheres go to the engine in cell order (mortar_fill, cell_order_from 0 here): after the packing,
+// contacting mortar spheres have close indices (random order would give under a quarter of the spheres apart
+// for 44% of the contacts).
+BOOST_AUTO_TEST_CASE(contacting_mortar_spheres_have_close_indices) {
+  const World& w = small().run->host.world;
+  size_t mortar = 0;
+  for (size_t p = 0; p < w.particles.size(); ++p) mortar += w.particles.phase[p] == kMortar;
+  size_t contacts = 0, near_in_index = 0;
+  for (size_t k = 0; k < w.pairs.size(); ++k) {
+    const int32_t i = w.pairs.i[k], j = w.pairs.j[k];
+    if (!(w.pairs.flags[k] & kActive) || j < 0 || w.particles.phase[i] != kMortar || w.particles.phase[j] != kMortar)
+      continue;
+    ++contacts;
+    near_in_index += size_t(std::abs(i - j)) < mortar / 4;
+  }
+  BOOST_TEST_REQUIRE(contacts > 100u);
+  BOOST_TEST(double(near_in_index) / double(contacts) >= 0.9);
 }
 
 BOOST_AUTO_TEST_CASE(air_voids_reach_their_target) {

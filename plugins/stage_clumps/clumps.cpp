@@ -10,7 +10,9 @@
 // ("bottom", "top", "xmin", "xmax", "ymin", "ymax", normals pointing inward).
 //
 // Each clump becomes phase-0 spheres with group = its clump index, then one engine clump (mass properties
-// by the engine's voxel integration of the union, at the aggregate density).
+// by the engine's voxel integration of the union, at the aggregate density). From cell_order_from member
+// spheres on, the clumps go to the engine in cell order of their centres (sphere_grid.hpp's cell_order);
+// blackboard "clump_diameters" = each engine clump's diameter, in engine order.
 #include "clump_shape.hpp"
 #include "sphere_grid.hpp"
 
@@ -86,6 +88,9 @@ struct Clumps {
       number_param("flatness_min", "1", 0.6, 0.05, 1.0, "smallest c/b of the ellipsoid"),
       number_param("flatness_max", "1", 0.9, 0.05, 1.0, "largest c/b"),
       number_param("max_attempts", "1", 20000, 1, 1e9, "random positions tried per clump before giving up"),
+      number_param("cell_order_from", "1", 20000, 0, 1e12,
+                   "member spheres from which the clumps go to the engine in cell order of their centres, not in "
+                   "the order of the diameters (a speed-up of large specimens; 0: always)"),
   };
 
   static void run(creepdem::StageContext& ctx) {
@@ -170,27 +175,47 @@ struct Clumps {
     }
     const auto t_placed = Clock::now();
 
-    // Into the engine, in the order of the blackboard's diameters (clump index = position in that list).
+    // Into the engine in the order of the blackboard's diameters, which is random in space; from
+    // cell_order_from member spheres on, in cell order of the clumps' centres instead (cell_order: clumps close in
+    // space get close indices; cells of the largest member's diameter). Below it the arrays fit the caches
+    // anyway (bench/README.md), and the specimen stays the one it was before the cell order existed.
+    // "clump_diameters" gives each engine clump's diameter, in engine order.
+    size_t members_placed = 0;
+    for (const auto& s : shapes) members_placed += s.radii.size();
+    std::vector<size_t> engine_order(n);
+    std::iota(engine_order.begin(), engine_order.end(), 0);
+    if (double(members_placed) >= ctx.number("cell_order_from")) {
+      std::vector<Point> centre(n, Point{0, 0, 0});
+      for (size_t c = 0; c < n; ++c) {
+        for (const Point& x : placed[c])
+          for (int a = 0; a < 3; ++a) centre[c][a] += x[a] / double(placed[c].size());
+      }
+      engine_order = cell_order(centre, L, 2 * rmax);
+    }
+    std::vector<double> clump_diameters(n);
     const int32_t first = int32_t(ctx.api->clump_count(ctx.h));
     size_t members_total = 0;
     std::vector<int32_t> ids;
-    for (size_t c = 0; c < n; ++c) {
+    for (size_t e = 0; e < n; ++e) {
+      const size_t c = engine_order[e];
+      clump_diameters[e] = diam[c];
       ids.clear();
       for (size_t m = 0; m < placed[c].size(); ++m) {
         const int32_t id = ctx.api->add_sphere(ctx.h, placed[c][m].data(), shapes[c].radii[m], rho_a, 0,
-                                               first + int32_t(c));
+                                               first + int32_t(e));
         if (id < 0) throw creepdem::StageError(std::string("add_sphere: ") + ctx.api->last_error(ctx.h));
         ids.push_back(id);
       }
       if (ctx.api->add_clump(ctx.h, ids.data(), ids.size(), rho_a) < 0)
         throw creepdem::StageError(std::string("add_clump: ") + ctx.api->last_error(ctx.h));
       members_total += ids.size();
-      if ((c & 255) == 0) {
-        ctx.progress(0.5 + 0.5 * double(c) / double(n), "building clumps");
+      if ((e & 255) == 0) {
+        ctx.progress(0.5 + 0.5 * double(e) / double(n), "building clumps");
         if (ctx.api->interrupted(ctx.h)) throw creepdem::StageError("interrupted");
       }
     }
     const auto t_engine = Clock::now();
+    ctx.set_array("clump_diameters", clump_diameters);
 
     // Shape statistics of what was made, and the volume the engine integrated.
     std::vector<double> elong, flat, members;

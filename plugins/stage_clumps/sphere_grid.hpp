@@ -91,4 +91,27 @@ class SphereGrid {
   std::vector<double> r_;
 };
 
+// The order in which to hand points to the engine so that bodies close in space get close indices: by cell of
+// a grid of about `cell` (m) over the box [0, L], cells row by row (x fastest, then y, then z), and in a cell in
+// the points' own order (so the order depends on the positions only). Why: the engine's arrays follow the
+// particles' indices, and its pair list is sorted by particle; with the particles at random places each pair
+// reads its partner from anywhere in memory, and most particles have pairs in both threads' ranges of the pair
+// list, which costs a second pass over their sums (core/src/forces.cpp). Returns, for each new position, the
+// index of the point that takes it.
+inline std::vector<size_t> cell_order(const std::vector<std::array<double, 3>>& x, const std::array<double, 3>& L,
+                                      double cell) {
+  int n[3];
+  for (int k = 0; k < 3; ++k) n[k] = std::clamp(int(std::floor(L[k] / cell)), 1, 4096);
+  std::vector<uint64_t> key(x.size());
+  for (size_t p = 0; p < x.size(); ++p) {
+    uint64_t c[3];
+    for (int k = 0; k < 3; ++k) c[k] = uint64_t(std::clamp(int(std::floor(x[p][k] / L[k] * n[k])), 0, n[k] - 1));
+    key[p] = (c[2] * uint64_t(n[1]) + c[1]) * uint64_t(n[0]) + c[0];
+  }
+  std::vector<size_t> order(x.size());
+  for (size_t p = 0; p < order.size(); ++p) order[p] = p;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return key[a] < key[b]; });
+  return order;
+}
+
 }  // namespace creepdem::specimen

@@ -105,6 +105,9 @@ struct MortarFill {
       number_param("relax_steps", "1", 1000, 0, 1e9, "most steps of each relaxation"),
       number_param("kinetic_ratio", "1", 1e-2, 0.0, 1.0,
                    "at rest when kinetic energy < kinetic_ratio * stored elastic energy"),
+      number_param("cell_order_from", "1", 20000, 0, 1e12,
+                   "mortar spheres from which they go to the engine in cell order, not in the order of insertion "
+                   "(a speed-up of large specimens; 0: always)"),
   };
 
   static void run(StageContext& ctx) {
@@ -192,6 +195,18 @@ struct MortarFill {
       r0[s] = r;
       grid.insert(x0[s], r);
       if ((s & 1023) == 0) ctx.progress(0.1 * double(s) / double(rf.size()), "inserting mortar spheres");
+    }
+    // Into the engine in the order of insertion (largest first, at random places); from cell_order_from spheres
+    // on, in cell order instead (sphere_grid.hpp's cell_order; below it the arrays fit the caches anyway, and the
+    // specimen stays the one it was before the cell order existed). The final and insertion radii go with their
+    // spheres.
+    if (double(rf.size()) >= ctx.number("cell_order_from")) {
+      const std::vector<size_t> order = creepdem::specimen::cell_order(x0, L, dL);
+      std::vector<double> rf_sorted(rf.size()), r0_sorted(rf.size());
+      std::vector<P3> x0_sorted(rf.size());
+      for (size_t s = 0; s < order.size(); ++s)
+        rf_sorted[s] = rf[order[s]], r0_sorted[s] = r0[order[s]], x0_sorted[s] = x0[order[s]];
+      rf.swap(rf_sorted), r0.swap(r0_sorted), x0.swap(x0_sorted);
     }
     const auto t_insert = Clock::now();
 
