@@ -264,9 +264,8 @@ BOOST_AUTO_TEST_CASE(clumps_fill_the_coarse_fraction_without_overlap) {
 }
 
 // The clumps (59,000 member spheres, above cell_order_from's default) go to the engine in cell order of their
-// centres: a clump's nearest neighbour in space is near it
-// in index too (in random order, as placed, the index distance would be about n/3 on average, and under n/10
-// for a fifth of the clumps only).
+// centres: a clump's nearest neighbour in space is near it in index too (in random order, as placed, the index
+// distance would be about n/3 on average, and under n/10 for a fifth of the clumps only).
 BOOST_AUTO_TEST_CASE(clumps_close_in_space_get_close_indices) {
   const World& w = full_box().run->host.world;
   const size_t n = w.clumps.size();
