@@ -180,11 +180,11 @@ struct Clumps {
     // space get close indices; cells of the largest member's diameter). Below it the arrays fit the caches
     // anyway (bench/README.md), and the specimen stays the one it was before the cell order existed.
     // "clump_diameters" gives each engine clump's diameter, in engine order.
-    size_t members_placed = 0;
-    for (const auto& s : shapes) members_placed += s.radii.size();
+    size_t members_total = 0;
+    for (const auto& shape : shapes) members_total += shape.radii.size();
     std::vector<size_t> engine_order(n);
     std::iota(engine_order.begin(), engine_order.end(), 0);
-    if (double(members_placed) >= ctx.number("cell_order_from")) {
+    if (double(members_total) >= ctx.number("cell_order_from")) {
       std::vector<Point> centre(n, Point{0, 0, 0});
       for (size_t c = 0; c < n; ++c) {
         for (const Point& x : placed[c])
@@ -194,7 +194,6 @@ struct Clumps {
     }
     std::vector<double> clump_diameters(n);
     const int32_t first = int32_t(ctx.api->clump_count(ctx.h));
-    size_t members_total = 0;
     std::vector<int32_t> ids;
     for (size_t e = 0; e < n; ++e) {
       const size_t c = engine_order[e];
@@ -208,7 +207,6 @@ struct Clumps {
       }
       if (ctx.api->add_clump(ctx.h, ids.data(), ids.size(), rho_a) < 0)
         throw creepdem::StageError(std::string("add_clump: ") + ctx.api->last_error(ctx.h));
-      members_total += ids.size();
       if ((e & 255) == 0) {
         ctx.progress(0.5 + 0.5 * double(e) / double(n), "building clumps");
         if (ctx.api->interrupted(ctx.h)) throw creepdem::StageError("interrupted");
