@@ -4,13 +4,16 @@
 //    far away, so that the grid (at most 1024 cells a side) clamps what lies beyond it;
 //  - open box with spheres flung metres away along all three axes (the grid must not grow to 1024^3 cells);
 //  - periodic box: the same spread, the pairs across every face, edge and corner;
-//  - two threads and one give the same list.
+//  - two threads and one give the same list;
+//  - in cell order (World::spatial_pair_order_from) the same pairs, grouped in space, and a rebuild after the
+//    particles' order has changed keeps every pair's history and the bonds beyond the skin.
 #define BOOST_TEST_MODULE broad_phase
 #include <boost/test/unit_test.hpp>
 #include <creepdem/world.hpp>
 #include <omp.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
 #include <tuple>
@@ -106,4 +109,58 @@ BOOST_AUTO_TEST_CASE(thread_count_does_not_change_the_list) {
   b.rebuild_pairs();
   BOOST_TEST(a.pairs.i == b.pairs.i);
   BOOST_TEST(a.pairs.j == b.pairs.j);
+}
+
+BOOST_AUTO_TEST_CASE(cell_order_lists_the_same_pairs_and_keeps_their_history_when_the_order_changes) {
+  World w = random_spheres(true, 1500, 5);
+  w.spatial_pair_order_from = 1;
+  w.pairs.history_stride = 2;
+  w.rebuild_pairs();
+  BOOST_TEST((listed(w) == brute_force(w)));
+  // Grouped in space: consecutive particles of the list (its i's) lie close, where in index order (the spheres
+  // were placed at random) they are as far apart as any two.
+  const auto& P = w.particles;
+  double step = 0;
+  size_t steps = 0;
+  for (size_t k = 1; k < w.pairs.size(); ++k)
+    if (w.pairs.i[k] != w.pairs.i[k - 1]) step += (P.pos[w.pairs.i[k]] - P.pos[w.pairs.i[k - 1]]).norm(), ++steps;
+  const double mean_step = step / double(steps), diagonal = w.box.length().norm();
+  BOOST_TEST_MESSAGE("mean distance between consecutive particles of the list: " << mean_step / diagonal
+                                                                                 << " of the box's diagonal");
+  BOOST_TEST(mean_step < 0.15 * diagonal);  // at random, about 0.38 of a cube's diagonal
+
+  // Every pair a history of its own (its i and j), active; every seventh bonded.
+  std::map<std::pair<int32_t, int32_t>, bool> bonded;
+  for (size_t k = 0; k < w.pairs.size(); ++k) {
+    w.pairs.hist(k)[0] = w.pairs.i[k], w.pairs.hist(k)[1] = w.pairs.j[k];
+    w.pairs.flags[k] = kActive | (k % 7 == 0 ? kBonded : 0);
+    bonded[{w.pairs.i[k], w.pairs.j[k]}] = k % 7 == 0;
+  }
+  // The whole box shifted by a third of its length along x (periodic: the same pairs, other cells and so another
+  // order of the particles), and one bonded pair pulled apart beyond the skin.
+  const int32_t first_i = w.pairs.i[0];
+  for (auto& x : w.particles.pos) x[0] += w.box.length()[0] / 3;
+  size_t pulled = 0;
+  while (!(w.pairs.flags[pulled] & kBonded) || w.pairs.j[pulled] < 0) ++pulled;
+  const int32_t bi = w.pairs.i[pulled], bj = w.pairs.j[pulled];
+  w.particles.pos[size_t(bj)] = w.particles.pos[size_t(bi)] + Vec3(0, 0, 1.5e-3);
+  w.rebuild_pairs();
+  BOOST_TEST(w.pairs.i[0] != first_i);  // the list starts elsewhere: the particles' order changed
+  size_t kept = 0, bonds = 0;
+  for (size_t k = 0; k < w.pairs.size(); ++k) {
+    const auto it = bonded.find({w.pairs.i[k], w.pairs.j[k]});
+    if (it == bonded.end()) continue;  // a new pair (the pulled sphere's new neighbours)
+    ++kept;
+    bonds += it->second;
+    BOOST_TEST(w.pairs.hist(k)[0] == double(w.pairs.i[k]));
+    BOOST_TEST(w.pairs.hist(k)[1] == double(w.pairs.j[k]));
+    BOOST_TEST(bool(w.pairs.flags[k] & kBonded) == it->second);
+  }
+  size_t bonded_before = 0, pulled_apart = 0;
+  for (const auto& [ij, b] : bonded) {
+    bonded_before += b;
+    pulled_apart += !b && (ij.first == bj || ij.second == bj);  // unbonded pairs of the pulled sphere: gone
+  }
+  BOOST_TEST(bonds == bonded_before);  // every bond kept, the pulled one beyond the skin too
+  BOOST_TEST(kept == bonded.size() - pulled_apart);
 }

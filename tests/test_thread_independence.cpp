@@ -17,6 +17,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <algorithm>
+#include <numeric>
 #include <random>
 
 namespace creepdem {
@@ -235,6 +237,47 @@ std::pair<std::vector<Vec3>, std::vector<Vec3>> shake(int threads, const std::ve
                              << w.blocks_taken_over() << " blocks taken over");
   if (shares.size() > 1 && shares[0] < 0.5) BOOST_TEST(w.blocks_taken_over() > 0u);
   return {w.particles.pos, w.particles.omega};
+}
+
+// The shaken lattice with its spheres added in random order, so that index order is no order in space (as in a
+// specimen, whose clumps' members come before every mortar sphere); the pair list in index or in cell order
+// (World::spatial_pair_order_from). After 100 steps on `threads` threads: positions, spins and continued sums.
+struct Shuffled {
+  std::vector<Vec3> pos, omega;
+  size_t continued = 0;
+};
+Shuffled shake_shuffled(int threads, bool cell_order) {
+  omp_set_num_threads(threads);
+  World w = shaken_lattice(linear_plugin());
+  std::vector<size_t> perm(w.particles.size());
+  std::iota(perm.begin(), perm.end(), size_t(0));
+  std::shuffle(perm.begin(), perm.end(), std::mt19937(7));
+  Particles shuffled;
+  for (const size_t p : perm) {
+    const int q = shuffled.add_sphere(w.particles.pos[p], w.particles.radius[p], kDensity, kAggregate);
+    shuffled.vel[size_t(q)] = w.particles.vel[p];
+  }
+  w.particles = shuffled;
+  w.invalidate_pairs();
+  w.spatial_pair_order_from = cell_order ? 1 : 0;
+  // Even shares, not the threads' measured speeds: the continued sums' count depends on where the split falls.
+  w.balance_threads = false, w.set_thread_shares(std::vector<double>(size_t(threads), 1.0));
+  w.run(100);
+  return {w.particles.pos, w.particles.omega, WorldTestAccess::continued_sums(w)};
+}
+
+// In cell order a thread's range of the pair list is a slab of the box: only the spheres at the slabs' faces
+// have pairs in two ranges. The run is the same to the bit on any thread count, as in index order.
+BOOST_AUTO_TEST_CASE(the_pair_list_in_cell_order_leaves_few_continued_sums) {
+  const Shuffled one = shake_shuffled(1, true), two = shake_shuffled(2, true), three = shake_shuffled(3, true);
+  BOOST_TEST(same_bits(two.pos, one.pos));
+  BOOST_TEST(same_bits(two.omega, one.omega));
+  BOOST_TEST(same_bits(three.pos, one.pos));
+  const Shuffled by_index = shake_shuffled(2, false);
+  BOOST_TEST_MESSAGE("continued sums on two threads of 4,096 spheres: " << two.continued << " in cell order, "
+                                                                        << by_index.continued << " in index order");
+  BOOST_TEST(two.continued > 0u);
+  BOOST_TEST(8 * two.continued < by_index.continued);
 }
 
 BOOST_AUTO_TEST_CASE(a_large_pair_list_split_any_way_gives_the_same_run) {

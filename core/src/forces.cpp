@@ -16,9 +16,10 @@
 // The sums are the same at any thread count: every particle's force and torque is the chain of its pairs'
 // terms added in pair order, as one thread adds them. Each thread takes a contiguous range of the pair list and
 // adds straight into the particle arrays for the particles whose first pair lies in its range. A particle with
-// pairs in a later thread's range too (a few percent: the list is sorted by particle) gets those terms after
-// the loop, from the stored pair forces, continuing its chain in pair order (the World's incidence lists); the
-// walls' sums are taken after the loop the same way. So the forces, and every explicit run, are the same to the
+// pairs in a later thread's range too (a few percent: the list is sorted by particle, in index order or, in a
+// large world, in cell order: World::spatial_pair_order_from) gets those terms after the loop, from the stored
+// pair forces, continuing its chain in pair order (the World's incidence lists); the walls' sums are taken after
+// the loop the same way. So the forces, and every explicit run, are the same to the
 // bit at any thread count. (Private per-thread sums added up after the loop made the forces, and so a specimen's
 // packing, depend on the thread count.) Since any split gives the same sums, the ranges are sized by the threads'
 // measured speeds (balance_split), so that a thread on a slower or shared core gets fewer pairs; and a thread out

@@ -109,10 +109,23 @@ void World::rebuild_pairs() {
     sorted[e] = {P.pos[p][0], P.pos[p][1], P.pos[p][2], P.radius[p], int32_t(p), P.clump[p]};
   }
   const Vec3 L = box.length();
+  // The particles' order in the pair list (their rank): index order in a small world; from
+  // spatial_pair_order_from particles on, this rebuild's cell order (by_cell), so that particles close in space
+  // have their pairs close in the list whatever their indices (the clumps' members come before every mortar
+  // sphere, which left most mortar spheres beside a clump with pairs in two threads' ranges of the list:
+  // continued sums, forces.cpp). A pair keeps i < j by index either way; only the list's order changes.
+  const bool spatial = spatial_pair_order_from > 0 && n >= spatial_pair_order_from;
+  std::vector<int32_t> order(n);
+  if (spatial)
+    order = by_cell;
+  else
+    std::iota(order.begin(), order.end(), 0);
+  std::vector<uint32_t> rank(n);
+  for (size_t e = 0; e < n; ++e) rank[size_t(order[e])] = uint32_t(e);
   // Candidates: every particle's own (i = p), sorted by partner. Particles are split into chunks of consecutive
-  // indices that the threads take as they come free (a clump member and a mortar sphere cost very different
+  // ranks that the threads take as they come free (a clump member and a mortar sphere cost very different
   // amounts: one range per thread left one thread waiting for the other), and the chunks' lists are joined in
-  // order, so the list is sorted by (i, j) and the same for any thread count and timing.
+  // order, so the list is sorted by (rank(i), j) and the same for any thread count and timing.
   constexpr size_t kChunk = 256;
   const size_t chunks = (n + kChunk - 1) / kChunk;
   std::vector<std::vector<Candidate>> parts(chunks);
@@ -121,7 +134,8 @@ void World::rebuild_pairs() {
     std::vector<Candidate>& mine = parts[t];
     const size_t begin = t * kChunk, end = std::min(n, begin + kChunk);
     mine.reserve((end - begin) * 8);
-    for (size_t p = begin; p < end; ++p) {
+    for (size_t r = begin; r < end; ++r) {
+      const size_t p = size_t(order[r]);
       const size_t first = mine.size();
       const double px = P.pos[p][0], py = P.pos[p][1], pz = P.pos[p][2], pr = P.radius[p];
       const int32_t pclump = P.clump[p];
@@ -175,10 +189,18 @@ void World::rebuild_pairs() {
     }
   }
   // Merge, chunk by chunk (in parallel): keep the history of pairs present in both lists; keep bonded old pairs
-  // not found. Both lists are sorted by (i, j) and a chunk's candidates are its particles' own (i in the chunk),
-  // so each chunk merges with the old pairs of its own particles, and the chunks' outputs, joined in chunk order,
-  // are the one serial merge's.
-  auto key_less = [](int32_t ai, int32_t aj, int32_t bi, int32_t bj) { return ai != bi ? ai < bi : aj < bj; };
+  // not found. The old list is sorted by (rank(i), j) under the rank of its own rebuild, whose order of the
+  // particles may differ from this one's: its pairs are first grouped by their i's rank now (a stable counting
+  // sort, which keeps each particle's pairs in j order). A chunk's candidates are its particles' own (i in the
+  // chunk), so each chunk merges with the old pairs of its own particles, and the chunks' outputs, joined in
+  // chunk order, are the one serial merge's. (Old pairs of a particle beyond the count, if any: the last chunk.)
+  std::vector<int32_t> old_key(pairs.size());
+  for (size_t k = 0; k < pairs.size(); ++k)
+    old_key[k] = size_t(pairs.i[k]) < n ? int32_t(rank[size_t(pairs.i[k])]) : int32_t(n);
+  std::vector<uint32_t> old_start;
+  std::vector<int32_t> old_order;
+  counting_sort(old_key, n + 1, old_start, old_order);
+  auto key_less = [](uint32_t ai, int32_t aj, uint32_t bi, int32_t bj) { return ai != bi ? ai < bi : aj < bj; };
   struct Source {
     uint32_t old, candidate;  // the old pair (kOld, kBond) and the chunk's candidate (kOld, kNew)
     uint8_t kind;             // kOld: found again, kBond: a kept bond beyond the skin, kNew
@@ -193,26 +215,28 @@ void World::rebuild_pairs() {
     const std::vector<Candidate>& cand = parts[t];
     std::vector<Source>& out = merged[t];
     out.reserve(cand.size() + 4);
-    // The old pairs of the chunk's particles (the last chunk also takes any beyond the particle count).
-    const auto first_i = pairs.i.begin(), last_i = pairs.i.end();
-    size_t o = size_t(std::lower_bound(first_i, last_i, int32_t(t * kChunk)) - first_i);
-    const size_t o_end = t + 1 == merge_chunks
-                             ? pairs.size()
-                             : size_t(std::lower_bound(first_i, last_i, int32_t((t + 1) * kChunk)) - first_i);
+    // The old pairs of the chunk's particles, in (rank(i), j) order: old_order[o], o in [o_first, o_end).
+    size_t o = old_start[std::min(n, t * kChunk)];
+    const size_t o_end = t + 1 == merge_chunks ? pairs.size() : old_start[std::min(n, (t + 1) * kChunk)];
     for (size_t c = 0; c < cand.size(); ++c) {
-      while (o < o_end && key_less(pairs.i[o], pairs.j[o], cand[c].i, cand[c].j)) {
-        if (pairs.flags[o] & kBonded) out.push_back({uint32_t(o), 0, kBond});
-        ++o;
+      const uint32_t c_rank = rank[size_t(cand[c].i)];
+      for (; o < o_end; ++o) {
+        const size_t k = size_t(old_order[o]);
+        if (!key_less(uint32_t(old_key[k]), pairs.j[k], c_rank, cand[c].j)) break;
+        if (pairs.flags[k] & kBonded) out.push_back({uint32_t(k), 0, kBond});
       }
-      if (o < o_end && pairs.i[o] == cand[c].i && pairs.j[o] == cand[c].j) {
-        out.push_back({uint32_t(o), uint32_t(c), kOld});
+      const size_t k = o < o_end ? size_t(old_order[o]) : 0;
+      if (o < o_end && pairs.i[k] == cand[c].i && pairs.j[k] == cand[c].j) {
+        out.push_back({uint32_t(k), uint32_t(c), kOld});
         ++o;
       } else {
         out.push_back({0, uint32_t(c), kNew});
       }
     }
-    for (; o < o_end; ++o)
-      if (pairs.flags[o] & kBonded) out.push_back({uint32_t(o), 0, kBond});
+    for (; o < o_end; ++o) {
+      const size_t k = size_t(old_order[o]);
+      if (pairs.flags[k] & kBonded) out.push_back({uint32_t(k), 0, kBond});
+    }
     offset[t + 1] = out.size();
   }
   std::partial_sum(offset.begin(), offset.end(), offset.begin());

@@ -94,10 +94,10 @@ class SphereGrid {
 // The order in which to hand points to the engine so that bodies close in space get close indices: by cell of
 // a grid of about `cell` (m) over the box [0, L], cells row by row (x fastest, then y, then z), and in a cell in
 // the points' own order (so the order depends on the positions only). Why: the engine's arrays follow the
-// particles' indices, and its pair list is sorted by particle; with the particles at random places each pair
-// reads its partner from anywhere in memory, and most particles have pairs in both threads' ranges of the pair
-// list, which costs a second pass over their sums (core/src/forces.cpp). Returns, for each new position, the
-// index of the point that takes it.
+// particles' indices; with the particles at random places each pair reads its partner from anywhere in memory
+// (the engine's pair list itself runs in cell order in a large world, World::spatial_pair_order_from, which
+// keeps the threads' ranges of it apart in space, but its reads still follow the indices). Returns, for each
+// new position, the index of the point that takes it.
 inline std::vector<size_t> cell_order(const std::vector<std::array<double, 3>>& x, const std::array<double, 3>& L,
                                       double cell) {
   int n[3];

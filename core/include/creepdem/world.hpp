@@ -225,6 +225,12 @@ class World {
   // 0.82 s against 0.79-0.80 s; the full 20,000 (68,410 contacts) 1.5-1.8x faster; creep_validation's default
   // specimen (7,859 particles), explicit loading: 38.2-38.7 s against 36.5-38.0 s. Same results either way.
   size_t min_work_per_thread = 16384;
+  // From this many particles on (0: never), the pair list runs in the particles' cell order of each rebuild
+  // instead of their index order (neighbor.cpp): a thread's range of the list is then a slab of the specimen,
+  // and only particles near a slab's faces have pairs in two ranges (the continued sums of forces.cpp). Below
+  // it, index order: the order the quick and default specimens were measured with. Same physics either way;
+  // the sums' order, and so the last bits of a run, follow the list's order.
+  size_t spatial_pair_order_from = 20000;
   // The threads a step's loops use: omp_get_max_threads(), fewer on a small specimen (min_work_per_thread).
   int step_threads() const;
   // The force loop's split among threads: each thread's fraction of the pair list (empty before the first
