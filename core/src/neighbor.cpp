@@ -215,7 +215,8 @@ void World::rebuild_pairs() {
     const std::vector<Candidate>& cand = parts[t];
     std::vector<Source>& out = merged[t];
     out.reserve(cand.size() + 4);
-    // The old pairs of the chunk's particles, in (rank(i), j) order: old_order[o], o in [o_first, o_end).
+    // The old pairs of the chunk's particles, in (rank(i), j) order: old_order[o] for o from the chunk's first
+    // rank's start to o_end.
     size_t o = old_start[std::min(n, t * kChunk)];
     const size_t o_end = t + 1 == merge_chunks ? pairs.size() : old_start[std::min(n, (t + 1) * kChunk)];
     for (size_t c = 0; c < cand.size(); ++c) {
