@@ -15,9 +15,9 @@
 #include <creepdem/world.hpp>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <algorithm>
 #include <numeric>
 #include <random>
 

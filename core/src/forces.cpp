@@ -19,12 +19,12 @@
 // pairs in a later thread's range too (a few percent: the list is sorted by particle, in index order or, in a
 // large world, in cell order: World::spatial_pair_order_from) gets those terms after the loop, from the stored
 // pair forces, continuing its chain in pair order (the World's incidence lists); the walls' sums are taken after
-// the loop the same way. So the forces, and every explicit run, are the same to the
-// bit at any thread count. (Private per-thread sums added up after the loop made the forces, and so a specimen's
-// packing, depend on the thread count.) Since any split gives the same sums, the ranges are sized by the threads'
-// measured speeds (balance_split), so that a thread on a slower or shared core gets fewer pairs; and a thread out
-// of work takes blocks from the back of another's range, storing their pairs' forces for that range's thread to
-// add in pair order (BlockRange, apply_stored), so that a thread slowed down within one evaluation holds no one up.
+// the loop the same way. So the forces, and every explicit run, are the same to the bit at any thread count.
+// (Private per-thread sums added up after the loop made the forces, and so a specimen's packing, depend on the
+// thread count.) Since any split gives the same sums, the ranges are sized by the threads' measured speeds
+// (balance_split), so that a thread on a slower or shared core gets fewer pairs; and a thread out of work takes
+// blocks from the back of another's range, storing their pairs' forces for that range's thread to add in pair
+// order (BlockRange, apply_stored), so that a thread slowed down within one evaluation holds no one up.
 //
 // The kernel reads raw arrays copied into locals (PairKernel) and works on plain 3-vectors held in registers:
 // the contact law is an opaque call, after which the compiler must otherwise reload everything it cannot
