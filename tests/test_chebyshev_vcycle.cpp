@@ -5,6 +5,7 @@
 #include <boost/test/included/unit_test.hpp>
 
 #include "../core/src/chebyshev_vcycle.hpp"
+#include "cg_iterations.hpp"
 
 #include <random>
 #include <vector>
@@ -78,25 +79,7 @@ Eigen::VectorXd random_vector(int n, unsigned seed) {
   return v;
 }
 
-// Conjugate gradients from zero to a relative residual of 1e-8; precondition(r, z) sets z = M^-1 r.
-template <class Precondition>
-int cg_iterations(const RowMatrix& A, const Eigen::VectorXd& f, Precondition precondition) {
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(f.size()), r = f, z, p, Ap;
-  precondition(r, z);
-  p = z;
-  double rz = r.dot(z);
-  int it = 0;
-  for (; it < 2000 && r.norm() > 1e-8 * f.norm(); ++it) {
-    Ap = A * p;
-    const double alpha = rz / p.dot(Ap);
-    q += alpha * p, r -= alpha * Ap;
-    precondition(r, z);
-    const double next = r.dot(z);
-    p = z + (next / rz) * p;
-    rz = next;
-  }
-  return it;
-}
+using test_cg::cg_iterations;
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(the_cycle_is_a_symmetric_positive_operator) {

@@ -35,14 +35,20 @@ namespace {
 constexpr double kStress = 0.6e6, kRamp = 10.0, kHold = 1500.0;
 const double kTauMortar = 4.57e11 / 705.477e6, kEta1OverE2 = 2.52e12 / 705.477e6;  // Table 2, 40 C
 
+// How the multigrid solver renews its hierarchies before a solve (QuasiStaticOptions): set up anew for every
+// main solve, corrections keeping theirs (the default); refreshed from the solve's K, both; or kept, both.
+enum class Hierarchy { set_up, refreshed, kept };
+
 struct CreepRun {
   creepdem::StageHost host;
-  explicit CreepRun(const creepdem::ParamMap& loading, bool multigrid = false, bool fresh_main_hierarchy = true,
-                    bool chebyshev = true)
+  explicit CreepRun(const creepdem::ParamMap& loading, bool multigrid = false,
+                    Hierarchy hierarchy = Hierarchy::set_up, bool chebyshev = true)
       : host(test_stage::registry(), 7, 40.0, test_stage::out_dir("stage_loading")) {
-    if (multigrid) host.quasi_static_options.multigrid_min_dofs = 0;  // the large specimens' solver, forced
-    host.quasi_static_options.multigrid_setup_every_main_solve = fresh_main_hierarchy;
-    host.quasi_static_options.multigrid_chebyshev = chebyshev;
+    creepdem::QuasiStaticOptions& o = host.quasi_static_options;
+    if (multigrid) o.multigrid_min_dofs = 0;  // the large specimens' solver, forced
+    o.multigrid_refresh_main = o.multigrid_refresh_corrections = hierarchy == Hierarchy::refreshed;
+    o.multigrid_setup_every_main_solve = hierarchy != Hierarchy::kept;
+    o.multigrid_chebyshev = chebyshev;
     test_block::fcc_block(host, 8, 8, 3);
     // `linear` platens: the lattice block carries no preparation preload (the reason for the default `platen`
     // law), and the quasi-static solver needs the shear stiffness a loaded platen contact has at the first step
@@ -205,16 +211,16 @@ BOOST_AUTO_TEST_CASE(multigrid_solver_gives_the_factorised_curve) {
   BOOST_TEST(result(multigrid.host, "servo_max_rel_deviation_hold") < 0.02);
 }
 
-// Main solves set up a hierarchy of their own K (QuasiStaticOptions::multigrid_setup_every_main_solve): at least
-// one set-up per load step, more than when a kept hierarchy is renewed only once it needs twice its first count
-// of iterations, and the same curve either way.
+// Main solves set up a hierarchy of their own K (QuasiStaticOptions::multigrid_setup_every_main_solve, without
+// refreshing): at least one set-up per load step, more than when a kept hierarchy is renewed only once it needs
+// twice the iterations its rate of convergence predicts, and the same curve either way.
 BOOST_AUTO_TEST_CASE(multigrid_main_solves_set_up_their_own_hierarchy) {
   if (!creepdem::multigrid_available()) {
     BOOST_TEST_MESSAGE("this build has no hypre: nothing to compare");
     return;
   }
   const CreepRun& fresh = multigrid_run();
-  const CreepRun kept({{"dt", num(10.0)}}, true, false);
+  const CreepRun kept({{"dt", num(10.0)}}, true, Hierarchy::kept);
   const double fresh_setups = result(fresh.host, "quasi_static_multigrid_setups");
   const double kept_setups = result(kept.host, "quasi_static_multigrid_setups");
   const auto [worst, compared] = worst_strain_difference(kept, fresh);
@@ -225,7 +231,33 @@ BOOST_AUTO_TEST_CASE(multigrid_main_solves_set_up_their_own_hierarchy) {
   // One main solve per step at least: (ramp + hold) / dt steps.
   BOOST_TEST(fresh_setups >= (kRamp + kHold) / 10.0);
   BOOST_TEST(kept_setups < 0.5 * fresh_setups);
+  BOOST_TEST(result(fresh.host, "quasi_static_multigrid_refreshes") == 0.0);
+  BOOST_TEST(result(kept.host, "quasi_static_multigrid_refreshes") == 0.0);
   BOOST_TEST(worst < 0.005);
+}
+
+// Hierarchies refreshed from each solve's K (QuasiStaticOptions::multigrid_refresh_main and
+// multigrid_refresh_corrections): a refresh for nearly every solve instead of a set-up, and the curve of main
+// solves with hierarchies set up from their own K.
+BOOST_AUTO_TEST_CASE(multigrid_refreshed_hierarchies_give_the_set_up_curve) {
+  if (!creepdem::multigrid_available()) {
+    BOOST_TEST_MESSAGE("this build has no hypre: nothing to compare");
+    return;
+  }
+  const CreepRun refreshed({{"dt", num(10.0)}}, true, Hierarchy::refreshed);
+  const CreepRun& set_up = multigrid_run();
+  const double setups = result(refreshed.host, "quasi_static_multigrid_setups");
+  const double refreshes = result(refreshed.host, "quasi_static_multigrid_refreshes");
+  const auto [worst, compared] = worst_strain_difference(refreshed, set_up);
+  BOOST_TEST_MESSAGE("refreshed: " << setups << " set-ups, " << refreshes << " refreshes, "
+                                   << result(refreshed.host, "quasi_static_cg_iterations_total")
+                                   << " iterations; set up: " << result(set_up.host, "quasi_static_multigrid_setups")
+                                   << " set-ups, " << result(set_up.host, "quasi_static_cg_iterations_total")
+                                   << " iterations; worst strain difference " << worst);
+  BOOST_TEST(compared >= 150u);
+  BOOST_TEST(worst < 0.005);
+  BOOST_TEST(refreshes >= (kRamp + kHold) / 10.0 - setups);
+  BOOST_TEST(setups < 0.5 * result(set_up.host, "quasi_static_multigrid_setups"));
 }
 
 // The multigrid's two smoothers (QuasiStaticOptions::multigrid_chebyshev): the same curve; Chebyshev polynomials
@@ -236,7 +268,7 @@ BOOST_AUTO_TEST_CASE(multigrid_smoothers_give_the_same_curve) {
     return;
   }
   const CreepRun& chebyshev = multigrid_run();
-  const CreepRun gauss_seidel({{"dt", num(10.0)}}, true, true, false);
+  const CreepRun gauss_seidel({{"dt", num(10.0)}}, true, Hierarchy::set_up, false);
   const double its_chebyshev = result(chebyshev.host, "quasi_static_cg_iterations_total");
   const double its_gauss_seidel = result(gauss_seidel.host, "quasi_static_cg_iterations_total");
   const auto [worst, compared] = worst_strain_difference(gauss_seidel, chebyshev);

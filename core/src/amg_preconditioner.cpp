@@ -2,6 +2,7 @@
 
 #include "body_order.hpp"
 #include "chebyshev_vcycle.hpp"
+#include "sparse_product.hpp"
 
 #include <creepdem/errors.hpp>
 #include <creepdem/ranks.hpp>
@@ -54,6 +55,20 @@ void init_once() {
     HYPRE_Init();
   });
 }
+// A matrix of hypre's hierarchy as our cycle reads it (one process: its off-diagonal part is empty).
+ChebyshevVCycle::CsrView view_of(hypre_ParCSRMatrix* M) {
+  hypre_CSRMatrix* d = hypre_ParCSRMatrixDiag(M);
+  ChebyshevVCycle::CsrView v;
+  v.rows = hypre_CSRMatrixNumRows(d), v.cols = hypre_CSRMatrixNumCols(d);
+  v.nnz = hypre_CSRMatrixNumNonzeros(d);
+  v.outer = hypre_CSRMatrixI(d), v.inner = hypre_CSRMatrixJ(d), v.value = hypre_CSRMatrixData(d);
+  return v;
+}
+std::vector<ChebyshevVCycle::CsrView> interpolations(hypre_ParAMGData* data) {
+  std::vector<ChebyshevVCycle::CsrView> P;
+  for (int l = 0; l + 1 < hypre_ParAMGDataNumLevels(data); ++l) P.push_back(view_of(hypre_ParAMGDataPArray(data)[l]));
+  return P;
+}
 void check(HYPRE_Int code, const char* what) {
   if (code != 0) {
     char text[256] = {0};
@@ -73,12 +88,42 @@ struct AmgPreconditioner::Impl {
   Eigen::Index n = 0;
   std::vector<HYPRE_BigInt> index;  // 0 .. n-1: the rows of K and of a vector, for hypre's IJ calls
   std::vector<int> unknown;  // hypre's row i is K's unknown[i] (body_order.hpp)
+  std::vector<int> position;  // ... and K's unknown j is hypre's row position[j]
+  Eigen::Index walls = 0;
   // AmgSmoother::chebyshev: our cycle over hypre's hierarchy (chebyshev_vcycle.hpp) instead of hypre's own.
   std::unique_ptr<ChebyshevVCycle> ours;
+  // After a refresh, the levels' matrices our cycle runs on (hypre's interpolations, their transposes kept).
+  std::vector<CsrMatrix> refreshed, transposed;
+
+  // The finest level is K in the bodies' new order (whole bodies, walls last): 6 x 6 blocks but the walls'.
+  int bodies() const { return (n - walls) % 6 == 0 ? int((n - walls) / 6) : 0; }
+  // K's rows and columns in hypre's numbering.
+  CsrMatrix in_hypre_order(const Eigen::SparseMatrix<double>& K) const {
+    CsrMatrix a;
+    a.rows = a.cols = int(n);
+    a.outer.assign(size_t(n) + 1, 0);
+    const int* outer = K.outerIndexPtr();
+    for (Eigen::Index r = 0; r < n; ++r) {
+      const int old = unknown[size_t(r)];
+      a.outer[size_t(r) + 1] = a.outer[size_t(r)] + outer[old + 1] - outer[old];
+    }
+    a.inner.resize(size_t(K.nonZeros())), a.value.resize(size_t(K.nonZeros()));
+#pragma omp parallel for schedule(static)
+    for (Eigen::Index r = 0; r < n; ++r) {
+      const int old = unknown[size_t(r)];
+      int to = a.outer[size_t(r)];
+      for (int k = outer[old]; k < outer[old + 1]; ++k, ++to) {
+        a.inner[size_t(to)] = position[size_t(K.innerIndexPtr()[k])];
+        a.value[size_t(to)] = K.valuePtr()[k];
+      }
+    }
+    return a;
+  }
   mutable Eigen::VectorXd in, out;  // a vector in hypre's order
 
   void release() {
     ours.reset();
+    refreshed.clear(), transposed.clear();
     if (amg) HYPRE_BoomerAMGDestroy(amg), amg = nullptr;
     if (A_ij) HYPRE_IJMatrixDestroy(A_ij), A_ij = nullptr, A = nullptr;
     if (b_ij) HYPRE_IJVectorDestroy(b_ij), b_ij = nullptr, b = nullptr;
@@ -113,28 +158,13 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
   m.n = n;
   // K is symmetric: its column-major arrays are those of its rows, which is what hypre takes, renumbered so
   // that contacting bodies sit close in memory (body_order.hpp).
+  m.walls = walls;
   m.unknown = reverse_cuthill_mckee_unknowns(K.outerIndexPtr(), K.innerIndexPtr(), n, walls);
-  std::vector<int> position(static_cast<size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) position[size_t(m.unknown[size_t(i)])] = int(i);
-  const int* outer = K.outerIndexPtr();
+  m.position.resize(static_cast<size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) m.position[size_t(m.unknown[size_t(i)])] = int(i);
+  const CsrMatrix A0 = m.in_hypre_order(K);
   std::vector<HYPRE_Int> row_sizes(static_cast<size_t>(n)), offd(static_cast<size_t>(n), 0);
-  std::vector<HYPRE_Int> row_start(static_cast<size_t>(n) + 1, 0);
-  for (Eigen::Index r = 0; r < n; ++r) {
-    const int old = m.unknown[size_t(r)];
-    row_sizes[size_t(r)] = outer[old + 1] - outer[old];
-    row_start[size_t(r) + 1] = row_start[size_t(r)] + row_sizes[size_t(r)];
-  }
-  std::vector<HYPRE_BigInt> columns(static_cast<size_t>(K.nonZeros()));
-  std::vector<double> values(static_cast<size_t>(K.nonZeros()));
-#pragma omp parallel for schedule(static)
-  for (Eigen::Index r = 0; r < n; ++r) {
-    const int old = m.unknown[size_t(r)];
-    HYPRE_Int to = row_start[size_t(r)];
-    for (int k = outer[old]; k < outer[old + 1]; ++k, ++to) {
-      columns[size_t(to)] = position[size_t(K.innerIndexPtr()[k])];
-      values[size_t(to)] = K.valuePtr()[k];
-    }
-  }
+  for (Eigen::Index r = 0; r < n; ++r) row_sizes[size_t(r)] = A0.outer[size_t(r) + 1] - A0.outer[size_t(r)];
   m.index.resize(size_t(n));
   std::iota(m.index.begin(), m.index.end(), HYPRE_BigInt(0));
   check(HYPRE_IJMatrixCreate(MPI_COMM_SELF, 0, HYPRE_BigInt(n - 1), 0, HYPRE_BigInt(n - 1), &m.A_ij),
@@ -142,8 +172,8 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
   HYPRE_IJMatrixSetObjectType(m.A_ij, HYPRE_PARCSR);
   HYPRE_IJMatrixSetDiagOffdSizes(m.A_ij, row_sizes.data(), offd.data());
   HYPRE_IJMatrixInitialize(m.A_ij);
-  check(HYPRE_IJMatrixSetValues(m.A_ij, HYPRE_Int(n), row_sizes.data(), m.index.data(), columns.data(),
-                                values.data()),
+  check(HYPRE_IJMatrixSetValues(m.A_ij, HYPRE_Int(n), row_sizes.data(), m.index.data(), A0.inner.data(),
+                                A0.value.data()),
         "matrix assembly");
   check(HYPRE_IJMatrixAssemble(m.A_ij), "matrix assembly");
   HYPRE_IJMatrixGetObject(m.A_ij, reinterpret_cast<void**>(&m.A));
@@ -184,22 +214,30 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
   // cannot coarsen), its own cycle serves instead.
   const int coarsest = hypre_CSRMatrixNumRows(hypre_ParCSRMatrixDiag(hypre_ParAMGDataAArray(data)[levels - 1]));
   if (smoother == AmgSmoother::chebyshev && coarsest <= 2000) {
-    const auto view = [](hypre_ParCSRMatrix* M) {
-      hypre_CSRMatrix* d = hypre_ParCSRMatrixDiag(M);  // one process: the off-diagonal part is empty
-      ChebyshevVCycle::CsrView v;
-      v.rows = hypre_CSRMatrixNumRows(d), v.cols = hypre_CSRMatrixNumCols(d);
-      v.nnz = hypre_CSRMatrixNumNonzeros(d);
-      v.outer = hypre_CSRMatrixI(d), v.inner = hypre_CSRMatrixJ(d), v.value = hypre_CSRMatrixData(d);
-      return v;
-    };
-    std::vector<ChebyshevVCycle::CsrView> A(static_cast<size_t>(levels)), P(static_cast<size_t>(levels - 1));
-    for (int l = 0; l < levels; ++l) A[size_t(l)] = view(hypre_ParAMGDataAArray(data)[l]);
-    for (int l = 0; l + 1 < levels; ++l) P[size_t(l)] = view(hypre_ParAMGDataPArray(data)[l]);
+    std::vector<ChebyshevVCycle::CsrView> A(static_cast<size_t>(levels));
+    for (int l = 0; l < levels; ++l) A[size_t(l)] = view_of(hypre_ParAMGDataAArray(data)[l]);
     m.ours = std::make_unique<ChebyshevVCycle>();
-    // The finest level is K in the bodies' new order (whole bodies, walls last): 6 x 6 blocks but the walls'.
-    const Eigen::Index body_unknowns = n - walls;
-    m.ours->setup(A, P, 2, 0.3, body_unknowns % 6 == 0 ? int(body_unknowns / 6) : 0);
+    m.ours->setup(A, interpolations(data), 2, 0.3, m.bodies());
   }
+}
+
+bool AmgPreconditioner::refresh(const Eigen::SparseMatrix<double>& K) {
+  Impl& m = *impl_;
+  if (!m.ours || K.rows() != m.n) return false;
+  auto* data = reinterpret_cast<hypre_ParAMGData*>(m.amg);
+  const std::vector<ChebyshevVCycle::CsrView> P = interpolations(data);
+  const auto ref = [](const ChebyshevVCycle::CsrView& v) { return CsrRef{v.rows, v.cols, v.outer, v.inner, v.value}; };
+  if (m.transposed.empty())
+    for (const auto& p : P) m.transposed.push_back(transpose(ref(p)));
+  m.refreshed.resize(P.size() + 1);
+  m.refreshed[0] = m.in_hypre_order(K);
+  for (size_t l = 0; l < P.size(); ++l)
+    m.refreshed[l + 1] = galerkin_product(m.refreshed[l].ref(), ref(P[l]), m.transposed[l].ref());
+  std::vector<ChebyshevVCycle::CsrView> A;
+  for (const CsrMatrix& a : m.refreshed)
+    A.push_back({a.rows, a.cols, a.nonzeros(), a.outer.data(), a.inner.data(), a.value.data()});
+  m.ours->setup(A, P, 2, 0.3, m.bodies());
+  return true;
 }
 
 void AmgPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
@@ -232,6 +270,7 @@ AmgPreconditioner::~AmgPreconditioner() = default;
 bool AmgPreconditioner::ready() const { return false; }
 Eigen::Index AmgPreconditioner::rows() const { return 0; }
 void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>&, Eigen::Index, AmgSmoother) {}
+bool AmgPreconditioner::refresh(const Eigen::SparseMatrix<double>&) { return false; }
 void AmgPreconditioner::apply(const Eigen::VectorXd&, Eigen::VectorXd&) const {}
 
 #endif

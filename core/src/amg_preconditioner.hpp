@@ -37,6 +37,12 @@ class AmgPreconditioner {
   // hypre gets the bodies renumbered so that contacting ones sit close in memory (body_order.hpp); apply takes
   // and returns vectors in K's own order.
   void setup(const Eigen::SparseMatrix<double>& K, Eigen::Index walls, AmgSmoother smoother);
+  // Follows a changed K (the same unknowns) with the interpolations of the last set-up: every level's matrix
+  // recomputed as the Galerkin product P^T A P on all the threads (sparse_product.hpp), the coarsening and the
+  // interpolations kept. A fraction of a set-up's cost (hypre's coarsening and interpolation run on one core),
+  // and the hierarchy's matrices are then those of K exactly. False (nothing done) without a set-up of K's size
+  // with our own cycle (AmgSmoother::chebyshev over a hierarchy it could take).
+  bool refresh(const Eigen::SparseMatrix<double>& K);
   bool ready() const;
   Eigen::Index rows() const;
   // z = one V-cycle applied to r (an approximation of K^-1 r for the K of the last setup).

@@ -112,12 +112,15 @@ class SerialCholmod {
 namespace {
 // Preconditioned conjugate gradients on K q = f from the q given, until the residual is below tolerance x |f| or
 // after max_iterations; precondition(r, z) sets z = M^-1 r. Returns the iterations taken and adds them to stats,
-// whose cg_error becomes the final relative residual. Both solvers use it: the kept factor's and the multigrid's.
+// whose cg_error becomes the final relative residual (and *start_residual, when given, |f - K q| at the start).
+// Both solvers use it: the kept factor's and the multigrid's.
 template <class Matrix, class Precondition>
 int conjugate_gradients(const Matrix& K, const Eigen::VectorXd& f, Eigen::VectorXd& q, const Precondition& precondition,
-                        double tolerance, int max_iterations, QuasiStaticStats& stats) {
+                        double tolerance, int max_iterations, QuasiStaticStats& stats,
+                        double* start_residual = nullptr) {
   const double fnorm = f.norm();
   Eigen::VectorXd r = f - K * q, z, Ap;
+  if (start_residual) *start_residual = r.norm();
   precondition(r, z);
   Eigen::VectorXd p = z;
   double rz = r.dot(z);
@@ -144,13 +147,15 @@ QuasiStaticSolver::~QuasiStaticSolver() = default;
 bool multigrid_available() { return AmgPreconditioner::available(); }
 
 // Conjugate gradients preconditioned by one multigrid V-cycle per iteration (large specimens: see
-// QuasiStaticOptions::multigrid_min_dofs). A main solve sets up the hierarchy of its own K (see
-// multigrid_setup_every_main_solve). A hierarchy is a preconditioner only, so a correction keeps the one of an
-// earlier K as long as it still does its job, judged in iterations: a solve that has not converged after
-// multigrid_resetup_ratio times (plus 10) the iterations of the first solve after the set-up sets it up anew
-// from its K and goes on from its current iterate. Main solves and corrections have one each: their matrices
+// QuasiStaticOptions::multigrid_min_dofs). Main solves and corrections have a hierarchy each: their matrices
 // differ by the viscous elements' share of every contact, and one hierarchy for both was a poor preconditioner
-// for each (the first full-fidelity step took 816 iterations with one, most of them in corrections).
+// for each (the first full-fidelity step took 816 iterations with one, most of them in corrections). Before a
+// solve its hierarchy is refreshed from the solve's K (multigrid_refresh_main, multigrid_refresh_corrections;
+// with our own cycle only), else set up anew (multigrid_setup_every_main_solve) or kept as it is. A hierarchy is a
+// preconditioner only, so one not set up from this K serves as long as it does its job, judged by the rate at
+// which the first solve after its set-up reduced the residual: a solve that has not converged after
+// multigrid_resetup_ratio times the iterations that rate predicts (plus 10) sets it up anew from its K and goes
+// on from its current iterate.
 void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt,
                                         bool correction, Eigen::VectorXd& q, QuasiStaticStats& stats) {
   stats.direct = false;
@@ -164,11 +169,20 @@ void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, co
     mg.cycle->setup(K, walls_, opt_.multigrid_chebyshev ? AmgSmoother::chebyshev : AmgSmoother::l1_gauss_seidel);
     ++stats.multigrid_setups;
     stats.multigrid_seconds += seconds_since(t0);
-    mg.baseline = 0;
+    mg.rate = 0;
+  };
+  const auto refresh = [&] {
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool done = mg.cycle->refresh(K);
+    stats.multigrid_refreshes += done;
+    stats.multigrid_seconds += seconds_since(t0);
+    return done;
   };
   bool fresh = false;
   const bool own_hierarchy = !correction && opt_.multigrid_setup_every_main_solve;
-  if (own_hierarchy || !mg.cycle || !mg.cycle->ready() || mg.cycle->rows() != K.rows()) setup(), fresh = true;
+  const bool refreshing = correction ? opt_.multigrid_refresh_corrections : opt_.multigrid_refresh_main;
+  if (!mg.cycle || !mg.cycle->ready() || mg.cycle->rows() != K.rows()) setup(), fresh = true;
+  else if (!(refreshing && refresh()) && own_hierarchy) setup(), fresh = true;
   // K is symmetric: its arrays read as rows are the same matrix, and Eigen spreads a row-major product over
   // the threads (the V-cycle itself runs on one: Debian's hypre is built without OpenMP).
   const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> K_rows(
@@ -176,19 +190,24 @@ void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, co
   // First guess: a main solve starts from the last main solve's answer scaled to this dt (creep increments
   // change slowly from step to step); a correction, a Newton iteration on a small residual, from zero.
   Eigen::VectorXd guess = Eigen::VectorXd::Zero(K.rows());
+  double start_residual = fnorm;
   if (!correction && main_solution_.size() == K.rows() && main_dt_ > 0) {
     guess = main_solution_ * (dt / main_dt_);
-    if ((f - K_rows * guess).norm() >= fnorm) guess.setZero();  // worse than nothing
+    start_residual = (f - K_rows * guess).norm();
+    if (start_residual >= fnorm) guess.setZero(), start_residual = fnorm;  // worse than nothing
   }
   const auto cycle = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { mg.cycle->apply(r, z); };
+  double reached_from = fnorm;  // the residual the last pcg started from
   const auto pcg = [&](const Eigen::VectorXd& start, int max_iterations) {
     q = start;
-    const int it = conjugate_gradients(K_rows, f, q, cycle, tolerance, max_iterations, stats);
+    const int it = conjugate_gradients(K_rows, f, q, cycle, tolerance, max_iterations, stats, &reached_from);
     return std::make_pair(q.allFinite() && stats.cg_error <= tolerance, it);
   };
-  // A kept hierarchy gets the iterations it is expected to need; past them it is set up from this K and the
-  // iterations go on from where they are (a set-up costs about as much as 8 iterations at full fidelity).
-  const int expected = int(opt_.multigrid_resetup_ratio * mg.baseline) + 10;
+  // A hierarchy not set up from this K gets the iterations it is expected to need; past them it is set up from
+  // this K and the iterations go on from where they are (a set-up costs about as much as 25 iterations on two
+  // threads at full fidelity, a refresh about 12).
+  const double needed = mg.rate < 0 ? std::log(tolerance * fnorm / start_residual) / mg.rate : 0.0;
+  const int expected = int(opt_.multigrid_resetup_ratio * std::max(needed, 0.0)) + 10;
   auto [converged, iterations] = pcg(guess, fresh ? opt_.multigrid_max_iterations : expected);
   if (!converged && !fresh) {
     setup(), fresh = true;
@@ -200,7 +219,9 @@ void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, co
                             "preconditioned iterations, relative residual {:.3g}); is part of the specimen "
                             "unsupported?",
                             w_.time, iterations, stats.cg_error));
-  if (fresh) mg.baseline = std::max(iterations, 1);
+  // The rate of a fresh hierarchy: log of the residual's reduction per iteration (kept when the solve took none).
+  const double reduction = stats.cg_error * fnorm / reached_from;
+  if (fresh && iterations > 0 && reduction > 0 && reduction < 1) mg.rate = std::log(reduction) / iterations;
   if (!correction) main_solution_ = q, main_dt_ = dt;
 }
 
@@ -386,6 +407,7 @@ void accumulate(QuasiStaticStats& into, const QuasiStaticStats& more) {
   into.halvings += more.halvings;
   into.factor_seconds += more.factor_seconds;
   into.multigrid_setups += more.multigrid_setups;
+  into.multigrid_refreshes += more.multigrid_refreshes;
   into.multigrid_seconds += more.multigrid_seconds;
   if (more.factor_bytes > 0) into.factor_bytes = more.factor_bytes, into.factor_over_solve = more.factor_over_solve;
   into.cg_error = std::max(into.cg_error, more.cg_error);

@@ -377,9 +377,11 @@ int c_quasi_static_step(void* h, double dt, int wall, double stress, double area
     // the wall time, and what to tune.
     if ((step_wall > 30 || st.multigrid) && host.on_log)
       host.on_log(fmt::format("quasi-static step to t = {:.6g} s (dt {:.3g} s): {:.1f} s; {} iterations, {} "
-                              "factorisations, {} multigrid set-ups ({:.1f} s), {} corrections, {} halvings",
+                              "factorisations, {} multigrid set-ups and {} refreshes ({:.1f} s), {} corrections, {} "
+                              "halvings",
                               host.world.time, dt, step_wall, st.cg_iterations, st.factorisations,
-                              st.multigrid_setups, st.multigrid_seconds, st.corrections, st.halvings));
+                              st.multigrid_setups, st.multigrid_refreshes, st.multigrid_seconds, st.corrections,
+                              st.halvings));
     // What the linear solver costs is the first thing to know of a large specimen: say it once.
     const bool announced = host.quasi_static_logged;
     if (!host.quasi_static_logged && host.on_log &&
@@ -400,6 +402,7 @@ int c_quasi_static_step(void* h, double dt, int wall, double stress, double area
     add_result("quasi_static_halvings", st.halvings);
     add_result("quasi_static_cg_iterations_total", st.cg_iterations);
     if (st.multigrid) add_result("quasi_static_multigrid_setups", st.multigrid_setups);
+    if (st.multigrid) add_result("quasi_static_multigrid_refreshes", st.multigrid_refreshes);
     if (st.factorisations > 0 && announced && host.on_log && st.factor_seconds > 60)
       host.on_log(fmt::format("quasi-static: factorised again at t = {:.6g} s ({} in this step, {:.1f} s)",
                               host.world.time, st.factorisations, st.factor_seconds));

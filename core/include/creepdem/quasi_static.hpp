@@ -58,16 +58,29 @@ struct QuasiStaticOptions {
   // correction, or a halving, follows when it is not enough), so a 100-fold reduction does its job.
   double multigrid_correction_tolerance = 1e-2;
   int multigrid_max_iterations = 400;
-  // A kept hierarchy gets this many times the iterations its first solve needed (plus 10); a solve that needs
-  // more sets it up again from its own K and goes on from where it is.
+  // A hierarchy not set up from the solve's K (kept or refreshed) gets this many times the iterations that the
+  // rate of convergence of its first solve predicts for the residual at hand (plus 10); a solve that needs more
+  // sets it up again from its own K and goes on from where it is.
   double multigrid_resetup_ratio = 2.0;
-  // Main solves set up a hierarchy of their own K every time instead of keeping one (corrections still keep
-  // theirs, by the rule above): from one step to the next dt and the contact set change, and a kept hierarchy
-  // needed about twice the iterations of a fresh one, while a set-up costs about three iterations. creep_validation
-  // with 1 mm mortar on one thread (bench/README.md): 12 x 12 x 24 mm 2,763 -> 1,399 iterations, loading
-  // 12.8 -> 8.5 s; 20 x 20 x 40 mm 4,208 -> 2,526 iterations, 144 -> 102 s; full fidelity (two threads) 8,010 ->
-  // 3,410 iterations, loading 72 -> 21 min.
+  // Main solves set up a hierarchy of their own K every time instead of keeping one, unless they refresh it
+  // (below; corrections keep theirs, by the rule above): from one step to the next dt and the contact set
+  // change, and a kept hierarchy needed about twice the iterations of a fresh one, while a set-up costs about
+  // three iterations. creep_validation with 1 mm mortar on one thread (bench/README.md): 12 x 12 x 24 mm 2,763 ->
+  // 1,399 iterations, loading 12.8 -> 8.5 s; 20 x 20 x 40 mm 4,208 -> 2,526 iterations, 144 -> 102 s; full
+  // fidelity (two threads) 8,010 -> 3,410 iterations, loading 72 -> 21 min.
   bool multigrid_setup_every_main_solve = true;
+  // Main solves (and, separately, corrections) may refresh the hierarchy they have from their own K instead
+  // (AmgPreconditioner::refresh: every level's matrix recomputed as P^T A P through the interpolations kept, on
+  // all the threads), set up anew only when a solve needs more iterations than multigrid_resetup_ratio allows.
+  // hypre's coarsening and interpolation, on one core, are most of a set-up: on the full-fidelity specimen a
+  // refresh took 0.7 s on two threads against 1.4 s for a set-up. Off by default, because the whole run did not
+  // gain (bench/README.md "Creep time to solution", eleventh full run): creep_validation at full fidelity, loading
+  // 305.5-317.2 s on two threads with both refreshed against 320.6 s set up, but 493.6 s on one thread against
+  // 459-470 s; the refreshed runs needed more equilibrium corrections (24 against 14). With 1 mm mortar in
+  // 20 x 20 x 40 mm (one thread) both refreshed took 45.5 s against 67.6 s (a kept correction hierarchy there
+  // grows stale).
+  bool multigrid_refresh_main = false;
+  bool multigrid_refresh_corrections = false;
   // The V-cycle is ours, over hypre's hierarchy, smoothed by second-order Chebyshev polynomials (products with
   // the matrices, which run at the memory's speed and on every thread: core/src/chebyshev_vcycle.hpp), instead
   // of hypre's own with l1-Gauss-Seidel sweeps (a row at a time on one core: perf put a sweep at ~4.5 times a
@@ -124,7 +137,8 @@ struct QuasiStaticStats {
   bool direct = false;
   bool multigrid = false;   // conjugate gradients preconditioned by algebraic multigrid (multigrid_min_dofs)
   int multigrid_setups = 0;  // multigrid hierarchies built this step
-  double multigrid_seconds = 0;  // their wall time
+  int multigrid_refreshes = 0;  // ... and refreshed from a new K (QuasiStaticOptions::multigrid_refresh_main)
+  double multigrid_seconds = 0;  // their wall time, set-ups and refreshes
   int factorisations = 0;  // sparse factorisations this step (0: an earlier factor preconditioned CG)
   int active_set_passes = 1;  // solves taken (see QuasiStaticOptions::active_set_passes)
   size_t dofs = 0, contacts = 0, released = 0;
@@ -166,7 +180,7 @@ class QuasiStaticSolver {
   // equilibrium corrections (the instantaneous, elastic K: a matrix of other stiffnesses).
   struct Multigrid {
     std::unique_ptr<AmgPreconditioner> cycle;
-    int baseline = 0;  // iterations of the first solve after its set-up
+    double rate = 0;  // log of the residual's reduction per iteration in the first solve after its set-up
   };
   Multigrid multigrid_[2];
   Eigen::VectorXd main_solution_;  // the last main solve's answer and its dt: the next main solve's first guess

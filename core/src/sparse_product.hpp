@@ -1,0 +1,110 @@
+// Products of sparse matrices in compressed rows, their rows spread over the threads: what a multigrid hierarchy
+// needs to follow a changed matrix with the interpolations it has (the Galerkin product P^T A P of each level),
+// which hypre would do only as part of a whole set-up, on one core.
+//
+// Each row of a product is summed by one thread in the inputs' order, so the result is the same on any number of
+// threads. Columns within a row come out sorted.
+//
+// Internal to the engine (core/src), header-only so that a test can check it without hypre.
+#pragma once
+#include <algorithm>
+#include <numeric>
+#include <vector>
+
+namespace creepdem {
+
+struct CsrRef {  // compressed rows owned by someone else
+  int rows = 0, cols = 0;
+  const int* outer = nullptr;
+  const int* inner = nullptr;
+  const double* value = nullptr;
+};
+
+struct CsrMatrix {  // compressed rows, owned
+  int rows = 0, cols = 0;
+  std::vector<int> outer{0}, inner;
+  std::vector<double> value;
+  int nonzeros() const { return outer.back(); }
+  CsrRef ref() const { return {rows, cols, outer.data(), inner.data(), value.data()}; }
+};
+
+// C = X Y.
+inline CsrMatrix multiply(const CsrRef& x, const CsrRef& y) {
+  const int x_rows = x.rows, y_cols = y.cols;
+  const int *x_outer = x.outer, *x_inner = x.inner, *y_outer = y.outer, *y_inner = y.inner;
+  const double *x_value = x.value, *y_value = y.value;
+  CsrMatrix c;
+  c.rows = x_rows, c.cols = y_cols;
+  c.outer.assign(size_t(x_rows) + 1, 0);
+  // Pass 1, each row's count: seen[col] is the last row that named col (one array per thread).
+#pragma omp parallel
+  {
+    std::vector<int> seen(size_t(y_cols), -1);
+#pragma omp for schedule(dynamic, 256)
+    for (int i = 0; i < x_rows; ++i) {
+      int count = 0;
+      for (int k = x_outer[i]; k < x_outer[i + 1]; ++k)
+        for (int m = y_outer[x_inner[k]]; m < y_outer[x_inner[k] + 1]; ++m)
+          if (seen[size_t(y_inner[m])] != i) seen[size_t(y_inner[m])] = i, ++count;
+      c.outer[size_t(i) + 1] = count;
+    }
+  }
+  std::partial_sum(c.outer.begin(), c.outer.end(), c.outer.begin());
+  c.inner.resize(size_t(c.nonzeros()));
+  c.value.resize(size_t(c.nonzeros()));
+  // Pass 2, the sums: at[col] is where col's sum sits in C's arrays (-1: not in this row yet; cleared after each
+  // row through the columns it named).
+#pragma omp parallel
+  {
+    std::vector<int> at(size_t(y_cols), -1), order;
+    std::vector<double> sorted;
+#pragma omp for schedule(dynamic, 256)
+    for (int i = 0; i < x_rows; ++i) {
+      const int start = c.outer[size_t(i)];
+      int end = start;
+      for (int k = x_outer[i]; k < x_outer[i + 1]; ++k) {
+        const double xk = x_value[k];
+        for (int m = y_outer[x_inner[k]]; m < y_outer[x_inner[k] + 1]; ++m) {
+          const int col = y_inner[m];
+          if (at[size_t(col)] < 0) at[size_t(col)] = end, c.inner[size_t(end)] = col, c.value[size_t(end)] = 0, ++end;
+          c.value[size_t(at[size_t(col)])] += xk * y_value[m];
+        }
+      }
+      for (int e = start; e < end; ++e) at[size_t(c.inner[size_t(e)])] = -1;
+      order.resize(size_t(end - start));
+      std::iota(order.begin(), order.end(), start);
+      std::sort(order.begin(), order.end(), [&](int a, int b) { return c.inner[size_t(a)] < c.inner[size_t(b)]; });
+      // Values in their columns' order; the columns (distinct) then sort to that same order.
+      sorted.resize(order.size());
+      for (size_t e = 0; e < order.size(); ++e) sorted[e] = c.value[size_t(order[e])];
+      std::sort(c.inner.begin() + start, c.inner.begin() + end);
+      std::copy(sorted.begin(), sorted.end(), c.value.begin() + start);
+    }
+  }
+  return c;
+}
+
+// X^T (a counting sort by column: each row's columns come out in increasing order).
+inline CsrMatrix transpose(const CsrRef& x) {
+  CsrMatrix t;
+  t.rows = x.cols, t.cols = x.rows;
+  t.outer.assign(size_t(x.cols) + 1, 0);
+  const int nnz = x.outer[x.rows] - x.outer[0];
+  for (int k = x.outer[0]; k < x.outer[x.rows]; ++k) ++t.outer[size_t(x.inner[k]) + 1];
+  std::partial_sum(t.outer.begin(), t.outer.end(), t.outer.begin());
+  t.inner.resize(size_t(nnz)), t.value.resize(size_t(nnz));
+  std::vector<int> next(t.outer.begin(), t.outer.end() - 1);
+  for (int i = 0; i < x.rows; ++i)
+    for (int k = x.outer[i]; k < x.outer[i + 1]; ++k) {
+      const int at = next[size_t(x.inner[k])]++;
+      t.inner[size_t(at)] = i, t.value[size_t(at)] = x.value[k];
+    }
+  return t;
+}
+
+// The Galerkin product P^T A P (P^T given too: it is kept across products).
+inline CsrMatrix galerkin_product(const CsrRef& a, const CsrRef& p, const CsrRef& p_transposed) {
+  return multiply(p_transposed, multiply(a, p).ref());
+}
+
+}  // namespace creepdem
