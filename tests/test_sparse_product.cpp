@@ -29,7 +29,7 @@ RowMatrix random_matrix(int rows, int cols, int per_row, unsigned seed) {
 }
 
 creepdem::CsrRef ref(const RowMatrix& m) {
-  return {int(m.rows()), int(m.cols()), m.outerIndexPtr(), m.innerIndexPtr(), m.valuePtr()};
+  return {int(m.rows()), int(m.cols()), int(m.nonZeros()), m.outerIndexPtr(), m.innerIndexPtr(), m.valuePtr()};
 }
 
 RowMatrix to_eigen(const creepdem::CsrMatrix& c) {

@@ -226,16 +226,14 @@ bool AmgPreconditioner::refresh(const Eigen::SparseMatrix<double>& K) {
   if (!m.ours || K.rows() != m.n) return false;
   auto* data = reinterpret_cast<hypre_ParAMGData*>(m.amg);
   const std::vector<ChebyshevVCycle::CsrView> P = interpolations(data);
-  const auto ref = [](const ChebyshevVCycle::CsrView& v) { return CsrRef{v.rows, v.cols, v.outer, v.inner, v.value}; };
   if (m.transposed.empty())
-    for (const auto& p : P) m.transposed.push_back(transpose(ref(p)));
+    for (const auto& p : P) m.transposed.push_back(transpose(p));
   m.refreshed.resize(P.size() + 1);
   m.refreshed[0] = m.in_hypre_order(K);
   for (size_t l = 0; l < P.size(); ++l)
-    m.refreshed[l + 1] = galerkin_product(m.refreshed[l].ref(), ref(P[l]), m.transposed[l].ref());
+    m.refreshed[l + 1] = galerkin_product(m.refreshed[l].ref(), P[l], m.transposed[l].ref());
   std::vector<ChebyshevVCycle::CsrView> A;
-  for (const CsrMatrix& a : m.refreshed)
-    A.push_back({a.rows, a.cols, a.nonzeros(), a.outer.data(), a.inner.data(), a.value.data()});
+  for (const CsrMatrix& a : m.refreshed) A.push_back(a.ref());
   m.ours->setup(A, P, 2, 0.3, m.bodies());
   return true;
 }

@@ -21,6 +21,7 @@
 #include <Eigen/SparseCore>
 
 #include "block_rows.hpp"
+#include "sparse_product.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -31,14 +32,7 @@ namespace creepdem {
 class ChebyshevVCycle {
  public:
   using RowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
-  using Map = Eigen::Map<const RowMatrix>;
-  struct CsrView {  // a matrix owned by someone else (hypre), as compressed rows
-    int rows = 0, cols = 0, nnz = 0;
-    const int* outer = nullptr;
-    const int* inner = nullptr;
-    const double* value = nullptr;
-    Map map() const { return Map(rows, cols, nnz, outer, inner, value); }
-  };
+  using CsrView = CsrRef;  // a matrix owned by someone else (hypre, a refresh), as compressed rows
   // levels[l] the matrix of level l; interpolation[l] from level l + 1 to l (hypre's P). With bodies > 0, the
   // finest level's first 6 x bodies rows and columns are 6 x 6 blocks (see block_rows.hpp).
   void setup(const std::vector<CsrView>& levels, const std::vector<CsrView>& interpolation, int degree,

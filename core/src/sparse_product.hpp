@@ -7,17 +7,21 @@
 //
 // Internal to the engine (core/src), header-only so that a test can check it without hypre.
 #pragma once
+#include <Eigen/SparseCore>
+
 #include <algorithm>
 #include <numeric>
 #include <vector>
 
 namespace creepdem {
 
-struct CsrRef {  // compressed rows owned by someone else
-  int rows = 0, cols = 0;
+struct CsrRef {  // compressed rows owned by someone else (hypre's, a CsrMatrix's)
+  int rows = 0, cols = 0, nnz = 0;
   const int* outer = nullptr;
   const int* inner = nullptr;
   const double* value = nullptr;
+  using Map = Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor, int>>;
+  Map map() const { return Map(rows, cols, nnz, outer, inner, value); }
 };
 
 struct CsrMatrix {  // compressed rows, owned
@@ -25,7 +29,7 @@ struct CsrMatrix {  // compressed rows, owned
   std::vector<int> outer{0}, inner;
   std::vector<double> value;
   int nonzeros() const { return outer.back(); }
-  CsrRef ref() const { return {rows, cols, outer.data(), inner.data(), value.data()}; }
+  CsrRef ref() const { return {rows, cols, nonzeros(), outer.data(), inner.data(), value.data()}; }
 };
 
 // C = X Y.
