@@ -108,6 +108,16 @@ BOOST_AUTO_TEST_CASE(refined_first_ramp_step_gives_the_ramp_of_ten_times_finer_s
   // 1/4, 1/4, 1/2 of it); without them the strain stays ~1e-6 off over the whole ramp (measured: +8.6% at 2 s,
   // +0.6% at 10 s against 200 steps).
   const auto fine = quasi_static_ramp("fine", "--set stages.loading.ramp_steps=200");
+  // The reference must have an answer to give: on some realisations of the specimen the springback picks its
+  // equilibrium by the step and no step count converges (bench/README.md, "ramp_refine"); there the check cannot
+  // be made, and says so instead of blaming the default steps.
+  const auto finer = quasi_static_ramp("finer", "--set stages.loading.ramp_steps=400");
+  const double reference_spread = worst_in_ramp(finer, fine, 1.5);
+  BOOST_TEST_MESSAGE("ramp of 200 steps against 400 from 1.5 s: " << reference_spread);
+  BOOST_REQUIRE_MESSAGE(reference_spread < 0.01,
+                        "the ramp of 200 steps is " << reference_spread * 100
+                                                    << "% off that of 400 from 1.5 s: this specimen's unseated ramp "
+                                                       "has no converged answer to check the default steps against");
   const auto refined = quasi_static_ramp("default", "");
   const auto plain = quasi_static_ramp("plain", "--set stages.loading.ramp_refine=0");
   const double refined_worst = worst_in_ramp(fine, refined, 1.5), plain_worst = worst_in_ramp(fine, plain, 1.5);
