@@ -17,9 +17,14 @@
 # contacts and no factor, i.e. a compliance that grows with the load. Their reference force is the loop's own
 # rule, F_ref = sigma_ref L^2 (sigma_ref: geometric mean of the three loads, L = 2.5 mm the quick specimen's
 # mortar spheres), so that the exponent is the one hidden quantity.
+# TARGET=FILE writes there instead of datasets/ (tests/test_discrepancy_loop.cpp makes the curves afresh with the
+# build under test, so that what the loop must find is the planted effect alone, on whatever realisation of the
+# specimen that build packs); CREEPDEM=BINARY runs that creepdem (default: build/bin/creepdem).
 # Run from the project root after building: bash scripts/make_discrepancy_dataset.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
+CREEPDEM=${CREEPDEM:-./build/bin/creepdem}
+[ -x "$CREEPDEM" ] || { echo "no creepdem at '$CREEPDEM' (build first, or set CREEPDEM=BINARY)" >&2; exit 2; }
 EFFECT=${EFFECT:-scaling}
 N_HIDDEN=${N_HIDDEN:-2}
 A_HIDDEN=${A_HIDDEN:-6e-5}
@@ -60,7 +65,7 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 for s in 0.4 0.6 0.8; do
   name="c${s/./}"  # c04, c06, c08
-  ./build/bin/creepdem run pipelines/creep_validation.yaml --fidelity quick --seed "$SEED" --threads 1 --quiet --no-report \
+  "$CREEPDEM" run pipelines/creep_validation.yaml --fidelity quick --seed "$SEED" --threads 1 --quiet --no-report \
     --set "stages.loading.stress=$s MPa" --set stages.loading.ramp_time=10s --set stages.loading.duration=10790s \
     --set "stages.loading.curve=$name" "${extra[@]}" --out "$out/$name" >/dev/null
 done
@@ -83,5 +88,6 @@ for name in ("c04", "c06", "c08"):
         e += rng.gauss(0.0, noise_abs + noise_rel * abs(e))
         print(f"{name},{t:g},{float(r['stress_mpa']):g},{float(r['temperature_c']):g},{e:.6e}")
 PY
+target=${TARGET:-$target}
 mv "$out/measured.csv" "$target"
 echo "wrote $target ($EFFECT, seed $SEED, factor $FACTOR, noise $NOISE_ABS + $NOISE_REL x strain)"

@@ -8,6 +8,12 @@
 // (datasets/discrepancy_stress_measured.csv, no recovery): the loop must name stress_nonlinearity (not
 // viscoplastic_flow, which needs a recovery to be seen), find the exponent by DEM runs on 0.4 and 0.8 MPa and
 // predict 0.6 MPa better than the base DEM.
+// Each case first makes its measured curves afresh with the build under test (scripts/make_discrepancy_dataset.sh:
+// the same specimen, seed and noise as the committed dataset) and runs a copy of the pipeline that reads them, so
+// that the only difference between the DEM and the "measurement" is the effect planted. The committed curves were
+// made by the build of their day; a later build that packs the specimen otherwise at round-off (another
+// realisation: a few percent in the curve's shape) left, on the committed curves, a difference that the diagnosis
+// rightly named as something else (retardation_spectrum instead of micro_macro_scaling, measured; bench/README.md).
 #define BOOST_TEST_MODULE discrepancy_loop
 #include <boost/test/unit_test.hpp>
 #include <nlohmann/json.hpp>
@@ -25,7 +31,35 @@ namespace fs = std::filesystem;
 namespace {
 using test_files::slurp;
 
-// Runs `pipeline` (relative to the source tree) into test_scratch/<name> through the CLI; its summary results.
+// Replaces the one occurrence of `from` in `text` by `to` (the test fails if it is not there once).
+void replace_once(std::string& text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  BOOST_REQUIRE_MESSAGE(at != std::string::npos && text.find(from, at + 1) == std::string::npos,
+                        "expected '" << from << "' once in the pipeline");
+  text.replace(at, from.size(), to);
+}
+
+// The measured curves of `effect` (make_discrepancy_dataset.sh's EFFECT) made by this build into test_scratch,
+// and a copy of pipelines/<pipeline> that reads them (its base pipeline by absolute path): the copy's path.
+fs::path with_fresh_curves(const std::string& pipeline, const std::string& effect, const std::string& dataset,
+                           const std::string& name) {
+  const fs::path scratch = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch";
+  fs::create_directories(scratch);
+  const fs::path curves = scratch / (name + "_measured.csv"), log = scratch / (name + "_measured.log");
+  fs::remove(curves);
+  const std::string make = "cd " CREEPDEM_SOURCE_DIR " && EFFECT=" + effect + " TARGET=" + curves.string() +
+                           " CREEPDEM=" CREEPDEM_BINARY_DIR "/bin/creepdem bash scripts/make_discrepancy_dataset.sh" +
+                           " > " + log.string() + " 2>&1";
+  BOOST_REQUIRE_MESSAGE(std::system(make.c_str()) == 0, "making " << curves << " failed:\n" << slurp(log));
+  std::string text = slurp(fs::path(CREEPDEM_SOURCE_DIR) / "pipelines" / pipeline);
+  replace_once(text, "measured: ../datasets/" + dataset, "measured: " + curves.string());
+  replace_once(text, "base: creep_validation.yaml", "base: " CREEPDEM_SOURCE_DIR "/pipelines/creep_validation.yaml");
+  const fs::path copy = scratch / (name + ".yaml");
+  std::ofstream(copy) << text;
+  return copy;
+}
+
+// Runs `pipeline` into test_scratch/<name> through the CLI, from the source tree; its summary results.
 nlohmann::json run_loop(const std::string& pipeline, const std::string& name, fs::path& out) {
   out = fs::path(CREEPDEM_BINARY_DIR) / "test_scratch" / name;
   fs::remove_all(out);
@@ -46,7 +80,9 @@ nlohmann::json run_loop(const std::string& pipeline, const std::string& name, fs
 
 BOOST_AUTO_TEST_CASE(the_loop_names_the_scaling_calibrates_it_on_the_dem_and_gains_on_the_held_out_curve) {
   fs::path out;
-  const auto r = run_loop("pipelines/discrepancy.yaml", "discrepancy_loop", out);
+  const fs::path pipeline =
+      with_fresh_curves("discrepancy.yaml", "scaling", "discrepancy_measured.csv", "discrepancy_loop");
+  const auto r = run_loop(pipeline.string(), "discrepancy_loop", out);
   const std::string log = out.string() + ".log";
   const std::string cli = CREEPDEM_BINARY_DIR "/bin/creepdem";
   BOOST_TEST(r["discrepancy_cause"].get<std::string>() == "micro_macro_scaling");
@@ -84,7 +120,9 @@ BOOST_AUTO_TEST_CASE(the_loop_names_the_scaling_calibrates_it_on_the_dem_and_gai
 
 BOOST_AUTO_TEST_CASE(the_loop_names_stress_nonlinearity_finds_the_exponent_on_the_dem_and_gains) {
   fs::path out;
-  const auto r = run_loop("pipelines/discrepancy_stress.yaml", "discrepancy_stress", out);
+  const fs::path pipeline =
+      with_fresh_curves("discrepancy_stress.yaml", "stress", "discrepancy_stress_measured.csv", "discrepancy_stress");
+  const auto r = run_loop(pipeline.string(), "discrepancy_stress", out);
   BOOST_TEST(r["discrepancy_cause"].get<std::string>() == "stress_nonlinearity");
   BOOST_TEST(r["extension"].get<std::string>() == "burgers_powerlaw");
   // Exponent 2 hidden; the first guess comes from the measured stress exponent (about 1.36 here).
@@ -104,7 +142,9 @@ BOOST_AUTO_TEST_CASE(the_loop_names_stress_nonlinearity_finds_the_exponent_on_th
 // ruptures the specimen, which the bracket must survive) and gain on 0.6 MPa.
 BOOST_AUTO_TEST_CASE(the_loop_names_tertiary_damage_finds_the_rate_on_the_dem_and_gains) {
   fs::path out;
-  const auto r = run_loop("pipelines/discrepancy_damage.yaml", "discrepancy_damage", out);
+  const fs::path pipeline =
+      with_fresh_curves("discrepancy_damage.yaml", "damage", "discrepancy_damage_measured.csv", "discrepancy_damage");
+  const auto r = run_loop(pipeline.string(), "discrepancy_damage", out);
   BOOST_TEST(r["discrepancy_cause"].get<std::string>() == "tertiary_damage");
   BOOST_TEST(r["extension"].get<std::string>() == "burgers_damage");
   const double rate = r["damage_rate_per_s"].get<double>();
