@@ -13,7 +13,8 @@
 // that the only difference between the DEM and the "measurement" is the effect planted. The committed curves were
 // made by the build of their day; a later build that packs the specimen otherwise at round-off (another
 // realisation: a few percent in the curve's shape) left, on the committed curves, a difference that the diagnosis
-// rightly named as something else (retardation_spectrum instead of micro_macro_scaling, measured; bench/README.md).
+// rightly named as something else (retardation_spectrum instead of micro_macro_scaling, measured;
+// datasets/README.md).
 #define BOOST_TEST_MODULE discrepancy_loop
 #include <boost/test/unit_test.hpp>
 #include <nlohmann/json.hpp>
