@@ -11,7 +11,7 @@
 # Usage: bench/count_instructions.sh [--build DIR] [--short N] [--long N]
 #   --build DIR   creepdem build tree with bin/creepdem and plugins/ (default: build)
 #   --short N     steps of the first run (default 100)
-#   --long N      steps of the second run (default 200); about a minute for both at the defaults
+#   --long N      steps of the second run (default 200); both take about 75 s at the defaults
 # Needs: valgrind (Debian's valgrind package), python3.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -24,7 +24,7 @@ while [ $# -gt 0 ]; do
     --build) build=$2; shift 2 ;;
     --short) short=$2; shift 2 ;;
     --long) long=$2; shift 2 ;;
-    -h|--help) sed -n 2,16p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,15p "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
