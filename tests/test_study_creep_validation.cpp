@@ -125,3 +125,17 @@ BOOST_AUTO_TEST_CASE(refined_first_ramp_step_gives_the_ramp_of_ten_times_finer_s
   BOOST_TEST(refined_worst < 0.015);
   BOOST_TEST(plain_worst > 0.03);
 }
+
+BOOST_AUTO_TEST_CASE(a_halving_that_leaves_the_force_as_it_was_is_not_repeated) {
+  // With the ramp's first step in 5 pieces (ramp_refine 4) the first, 0.03 s long, leaves 0.065 N out of balance
+  // on its 0.27 N platen load after its corrections, and so does every half of it (measured down to 2^-6 of it):
+  // a residual of the springback that no shorter step removes. The solver keeps such a half
+  // (QuasiStaticOptions::futile_halving_ratio) instead of halving down to max_halvings: 1 halving here, 6 before.
+  const fs::path out = run_quick("creep_validation_ramp_refine4", "--no-report --threads 1 --set "
+                                 "stages.loading.duration=30s --set stages.loading.ramp_refine=4");
+  const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  const auto& r = summary.contains("results") ? summary["results"] : summary;
+  const int halvings = r.at("quasi_static_halvings");
+  BOOST_TEST_MESSAGE("ramp_refine 4: " << halvings << " halvings");
+  BOOST_TEST(halvings < 6);
+}

@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace creepdem {
 
@@ -388,12 +389,13 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
 // contact, which moves no viscous element measurably and does not advance time.
 // When the corrections do not bring the out-of-balance force below reject_tolerance (an avalanche of contacts
 // opening and closing within one long step), the step is undone and taken as two halves, down to
-// 2^-max_halvings of it.
+// 2^-max_halvings of it; a half that leaves the wall about as far off as the whole step did
+// (futile_halving_ratio) is kept, since a shorter step does not help there.
 QuasiStaticStats QuasiStaticSolver::step(double dt, const std::vector<WallLoad>& loads) {
   if (!(dt > 0)) throw Error(fmt::format("quasi-static step: dt = {} must be > 0", dt));
   double load = 0;
   for (const auto& l : loads) load += std::abs(l.stress * l.area);
-  return step_within(dt, loads, load, 0);
+  return step_within(dt, loads, load, 0, std::numeric_limits<double>::infinity());
 }
 
 namespace {
@@ -420,7 +422,7 @@ void accumulate(QuasiStaticStats& into, const QuasiStaticStats& more) {
 }  // namespace
 
 QuasiStaticStats QuasiStaticSolver::step_within(double dt, const std::vector<WallLoad>& loads, double load,
-                                                int depth) {
+                                                int depth, double whole_step_error) {
   const bool may_halve = load > 0 && depth < opt_.max_halvings;
   // The state to go back to if the step is halved: one kept copy per depth, assigned over (its arrays keep their
   // memory, so a step costs no fresh allocation of a whole specimen).
@@ -447,12 +449,15 @@ QuasiStaticStats QuasiStaticSolver::step_within(double dt, const std::vector<Wal
     if (!may_halve) throw;
     softened = true;
   }
-  if (!softened && (!may_halve || stats.load_error <= opt_.reject_tolerance * load)) return stats;
+  const bool futile =
+      opt_.futile_halving_ratio > 0 && stats.load_error >= opt_.futile_halving_ratio * whole_step_error;
+  if (!softened && (!may_halve || stats.load_error <= opt_.reject_tolerance * load || futile)) return stats;
   w_ = *before;
   QuasiStaticStats halves;
   halves.halvings = 1;
-  accumulate(halves, step_within(0.5 * dt, loads, load, depth + 1));
-  accumulate(halves, step_within(0.5 * dt, loads, load, depth + 1));
+  const double error = softened ? std::numeric_limits<double>::infinity() : stats.load_error;
+  accumulate(halves, step_within(0.5 * dt, loads, load, depth + 1, error));
+  accumulate(halves, step_within(0.5 * dt, loads, load, depth + 1, error));
   return halves;
 }
 

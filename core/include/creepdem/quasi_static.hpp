@@ -118,6 +118,11 @@ struct QuasiStaticOptions {
   // and taken as two halves, at most max_halvings times over.
   double reject_tolerance = 0.01;
   int max_halvings = 6;
+  // A half whose wall is still off by at least this fraction of what the whole step left is kept, not halved
+  // again: the step's length is not what leaves the force (seen: the quick specimen's first ramp piece of 0.03 s
+  // left 0.0652 N off a 0.27 N load, and each of six halvings 0.0652-0.0655 N: a springback residual that no
+  // step removes). 0 keeps halving to max_halvings.
+  double futile_halving_ratio = 0.9;
   // Solves per step with the unbonded contacts' states updated from the last solution (released when
   // predicted in tension, taken in when a near pair is predicted to close). 1: a contact's state is the one
   // it has at the start of the step, and what a change within the step does is left to the corrections. On the
@@ -169,7 +174,8 @@ class QuasiStaticSolver {
  private:
   // One linearised solve and commit over dt; time and step count advance only with advance_time.
   QuasiStaticStats advance(double dt, const std::vector<WallLoad>& loads, bool advance_time, double load);
-  QuasiStaticStats step_within(double dt, const std::vector<WallLoad>& loads, double load, int depth);
+  QuasiStaticStats step_within(double dt, const std::vector<WallLoad>& loads, double load, int depth,
+                               double whole_step_error);
   void solve(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt, int pass, bool correction,
              Eigen::VectorXd& q, QuasiStaticStats& stats);
   World& w_;
