@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "amg_preconditioner.hpp"
+#include "first_guess.hpp"
 #include "stiffness_assembly.hpp"
 
 #include <Eigen/IterativeLinearSolvers>
@@ -157,7 +158,7 @@ bool multigrid_available() { return AmgPreconditioner::available(); }
 // which the first solve after its set-up reduced the residual: a solve that has not converged after
 // multigrid_resetup_ratio times the iterations that rate predicts (plus 10) sets it up anew from its K and goes
 // on from its current iterate.
-void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt,
+void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f,
                                         bool correction, Eigen::VectorXd& q, QuasiStaticStats& stats) {
   stats.direct = false;
   stats.multigrid = true;
@@ -188,14 +189,14 @@ void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, co
   // the threads (the V-cycle itself runs on one: Debian's hypre is built without OpenMP).
   const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> K_rows(
       K.rows(), K.cols(), K.nonZeros(), K.outerIndexPtr(), K.innerIndexPtr(), K.valuePtr());
-  // First guess: a main solve starts from the last main solve's answer scaled to this dt (creep increments
-  // change slowly from step to step); a correction, a Newton iteration on a small residual, from zero.
+  // First guess: a main solve starts from the multiple of the last main solve's answer nearest this one's in K's
+  // energy norm (creep increments change slowly from step to step: first_guess.hpp); a correction, a Newton
+  // iteration on a small residual, from zero.
   Eigen::VectorXd guess = Eigen::VectorXd::Zero(K.rows());
   double start_residual = fnorm;
-  if (!correction && main_solution_.size() == K.rows() && main_dt_ > 0) {
-    guess = main_solution_ * (dt / main_dt_);
-    start_residual = (f - K_rows * guess).norm();
-    if (start_residual >= fnorm) guess.setZero(), start_residual = fnorm;  // worse than nothing
+  if (!correction && main_solution_.size() == K.rows()) {
+    FirstGuess g = energy_scaled_guess(main_solution_, K_rows * main_solution_, f);
+    guess = std::move(g.q), start_residual = g.residual_norm;
   }
   const auto cycle = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { mg.cycle->apply(r, z); };
   double reached_from = fnorm;  // the residual the last pcg started from
@@ -223,7 +224,7 @@ void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, co
   // The rate of a fresh hierarchy: log of the residual's reduction per iteration (kept when the solve took none).
   const double reduction = stats.cg_error * fnorm / reached_from;
   if (fresh && iterations > 0 && reduction > 0 && reduction < 1) mg.rate = std::log(reduction) / iterations;
-  if (!correction) main_solution_ = q, main_dt_ = dt;
+  if (!correction) main_solution_ = q;
 }
 
 // K q = f. A sparse Cholesky factorisation when it fits: the packing's rattlers and loosely held clumps give K eigenvalues
@@ -249,7 +250,7 @@ void QuasiStaticSolver::solve(const Eigen::SparseMatrix<double>& K, const Eigen:
     return;
   }
   if (AmgPreconditioner::available() && K.rows() >= opt_.multigrid_min_dofs) {
-    solve_multigrid(K, f, dt, correction, q, stats);
+    solve_multigrid(K, f, correction, q, stats);
     return;
   }
   if (!direct_refused_ && K.rows() <= opt_.direct_max_dofs) {

@@ -180,7 +180,7 @@ class QuasiStaticSolver {
              Eigen::VectorXd& q, QuasiStaticStats& stats);
   World& w_;
   QuasiStaticOptions opt_;
-  void solve_multigrid(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, double dt, bool correction,
+  void solve_multigrid(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& f, bool correction,
                        Eigen::VectorXd& q, QuasiStaticStats& stats);
   // Multigrid hierarchies of earlier Ks (see solve_multigrid): [0] for main solves (K over the step), [1] for
   // equilibrium corrections (the instantaneous, elastic K: a matrix of other stiffnesses).
@@ -189,8 +189,7 @@ class QuasiStaticSolver {
     double rate = 0;  // log of the residual's reduction per iteration in the first solve after its set-up
   };
   Multigrid multigrid_[2];
-  Eigen::VectorXd main_solution_;  // the last main solve's answer and its dt: the next main solve's first guess
-  double main_dt_ = 0;
+  Eigen::VectorXd main_solution_;  // the last main solve's answer: the next main solve's first guess
   struct Factor;                     // the sparse factorisation (CHOLMOD when built with it, else Eigen's)
   struct FactorDeleter {
     void operator()(Factor* f) const;
