@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -45,22 +46,6 @@ double process_cpu_s() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-// LAMMPS `fix deform ... z trate R remap x` at the end of a step: the z length becomes L0 exp(R t) about the
-// fixed centre of the initial box, and positions are carried along through fractional coordinates.
-// Velocities are not changed. Pairs store their periodic image as a multiple of the box length, so the
-// pair list stays valid.
-void deform_box_z(World& w, double lo0, double hi0, double rate, double t) {
-  const double mid = 0.5 * (lo0 + hi0), len = (hi0 - lo0) * std::exp(rate * t);
-  const double old_lo = w.box.lo[2], inv_old = 1.0 / (w.box.hi[2] - w.box.lo[2]);
-  const double new_lo = mid - 0.5 * len;
-  auto& pos = w.particles.pos;
-  const size_t n = pos.size();
-#pragma omp parallel for schedule(static)
-  for (size_t p = 0; p < n; ++p) pos[p][2] = len * ((pos[p][2] - old_lo) * inv_old) + new_lo;
-  w.box.lo[2] = new_lo;
-  w.box.hi[2] = mid + 0.5 * len;
 }
 
 // Pairs with r < R_i + R_j at the current positions (LAMMPS' compute contact/atom, summed and halved).
@@ -116,10 +101,9 @@ HookeBoxResult run_hooke_box(const HookeBoxOptions& o, const std::function<void(
   w.settings.local_damping = 0;
   w.balance_threads = w.share_blocks = o.balance_threads;
 
-  const double lo0 = w.box.lo[2], hi0 = w.box.hi[2];
   auto volume = [&] { return w.box.length().prod(); };
-  // LAMMPS' thermo at the end of a step: the virial of this step's forces (positions before the box
-  // deformation) over the volume after it; contacts at the positions after it.
+  // LAMMPS' thermo at the end of a step: the virial of this step's forces (at their branch vectors, before the
+  // box deformation) over the volume after it; contacts at the positions after it.
   auto sample = [&](uint64_t step, const Mat3& virial) {
     HookeBoxSample s;
     s.step = step;
@@ -141,26 +125,22 @@ HookeBoxResult run_hooke_box(const HookeBoxOptions& o, const std::function<void(
   r.last = r.first;
   if (on_sample) on_sample(r.first);
   const uint64_t builds0 = w.neighbor_builds;
+  // LAMMPS' `fix deform ... z trate R remap x`: at the end of every step, in the World's step.
+  w.set_box_deformation(Vec3(0, 0, o.strain_rate));
 
   double diagnostics_s = 0;
   const auto t0 = Clock::now();
   const double cpu0 = process_cpu_s();
-  for (uint64_t s = 1; s <= o.steps; ++s) {
-    w.step();
-    const bool measure = s == o.steps || (on_sample && o.sample_every > 0 && s % o.sample_every == 0);
-    Mat3 virial;
-    if (measure) {
-      const auto td = Clock::now();
-      virial = w.virial_stress(1.0);
-      diagnostics_s += seconds_since(td);
-    }
-    deform_box_z(w, lo0, hi0, o.strain_rate, double(s) * o.dt);
-    if (measure) {
-      const auto td = Clock::now();
-      r.last = sample(s, virial);
-      if (on_sample) on_sample(r.last);
-      diagnostics_s += seconds_since(td);
-    }
+  for (uint64_t s = 0; s < o.steps;) {
+    // The steps up to the next sample in one advance(), which fuses the integration passes between steps.
+    uint64_t next = o.steps;
+    if (on_sample && o.sample_every > 0) next = std::min(next, (s / o.sample_every + 1) * o.sample_every);
+    w.advance(next - s);
+    s = next;
+    const auto td = Clock::now();
+    r.last = sample(s, w.virial_stress(1.0));
+    if (on_sample) on_sample(r.last);
+    diagnostics_s += seconds_since(td);
   }
   r.wall_s = seconds_since(t0) - diagnostics_s;
   r.cpu_s = process_cpu_s() - cpu0 - diagnostics_s;

@@ -233,6 +233,9 @@ std::string get_attribute(hid_t obj, const char* name) {
 void write_checkpoint(const fs::path& file, const StageHost& host_const, const CheckpointMeta& meta) {
   // visit() reads through non-const references (one function for both directions); writing only reads.
   StageHost& host = const_cast<StageHost&>(host_const);
+  // No stage deforms a periodic box (only the Hooke-box benchmark does), so its state is not in the format.
+  if (host.world.box_deformation().active())
+    throw Error(fmt::format("{}: a World whose periodic box deforms cannot be checkpointed", file.string()));
   Writer w;
   std::vector<std::string> names;
   visit(w, host.world, host, names);

@@ -50,6 +50,7 @@ int World::add_clump(const std::vector<int32_t>& members, double density, int vo
 }
 
 void World::accumulate_clump_forces() {
+  if (clumps.empty()) return;  // here and below: no thread team for no work (a team costs microseconds a step)
   auto& P = particles;
   const Vec3 g = settings.gravity;
   // Every loop over clumps here is parallel: a clump's members are its own, so each clump's result is the
@@ -92,6 +93,7 @@ void rotate_about_body_axis(int k, double tau, const Vec3& I, Quat& q, Vec3& Lb)
 // so a free body keeps L to round-off and its energy within O(dt^2) with no drift, where an explicit
 // Euler-equation update drifts steadily. The state stays c.omega (world frame); L = R I R^T omega.
 void World::integrate_clump_rotations(double h, bool drift) {
+  if (clumps.empty()) return;
   const double alpha = settings.local_damping;
 #pragma omp parallel for schedule(static) num_threads(step_threads())
   for (size_t k = 0; k < clumps.size(); ++k) {
@@ -125,6 +127,7 @@ void World::stop_clumps() {
 }
 
 void World::sync_clump_members() {
+  if (clumps.empty()) return;
   auto& P = particles;
 #pragma omp parallel for schedule(static) num_threads(step_threads())
   for (size_t n = 0; n < clumps.size(); ++n) {

@@ -1,6 +1,9 @@
 // Velocity Verlet (kick-drift-kick), as LAMMPS' nve/sphere, with PFC's optional local damping:
 // each component of the out-of-balance force is reduced by alpha |F| in the direction that opposes the
 // velocity. Rigid clumps are integrated as bodies (clumps.cpp); walls move with their (servo) velocity.
+// advance() does between two steps in one pass over the particles what step() does in two (three with a
+// deforming box): the passes read and write some 200 B a particle, more than the caches near the core hold.
+#include <creepdem/errors.hpp>
 #include <creepdem/world.hpp>
 
 #include <omp.h>
@@ -20,13 +23,118 @@ inline Vec3 damped(const Vec3& f, const Vec3& v, double alpha) {
   }
   return out;
 }
+
+// The end of a step's box deformation: along each deforming axis, the new length and bounds and the old
+// bounds that fractional coordinates are taken in (the same expressions wherever it is applied).
+struct BoxRemap {
+  bool axis[3] = {false, false, false};
+  double len[3] = {}, old_lo[3] = {}, inv_old[3] = {}, new_lo[3] = {}, new_hi[3] = {};
+  void apply(Vec3& x) const {
+    for (int d = 0; d < 3; ++d)
+      if (axis[d]) x[d] = len[d] * ((x[d] - old_lo[d]) * inv_old[d]) + new_lo[d];
+  }
+};
+
+BoxRemap remap_at(const BoxDeformation& D, const PeriodicBox& box, double time) {
+  BoxRemap r;
+  for (int d = 0; d < 3; ++d) {
+    if (D.rate[d] == 0) continue;
+    const double mid = 0.5 * (D.lo0[d] + D.hi0[d]);
+    r.axis[d] = true;
+    r.len[d] = (D.hi0[d] - D.lo0[d]) * std::exp(D.rate[d] * (time - D.t0));
+    r.old_lo[d] = box.lo[d];
+    r.inv_old[d] = 1.0 / (box.hi[d] - box.lo[d]);
+    r.new_lo[d] = mid - 0.5 * r.len[d];
+    r.new_hi[d] = mid + 0.5 * r.len[d];
+  }
+  return r;
+}
+
+// World::integrate_between_steps' pass over the particles, for one combination of damping (alpha != 0),
+// rotation and a deforming box: each free particle's second half kick, its position remapped with the box, the
+// next step's first half kick and drift, the same operations in the same order as step()'s passes.
+template <bool Damping, bool Rotation, bool Remap>
+void between_steps_pass(Particles& P, double h, double dt, double alpha, const BoxRemap& remap, int threads) {
+  const auto kick = [alpha](const Vec3& f, const Vec3& v) { return Damping ? damped(f, v, alpha) : f; };
+  const size_t n = P.size();
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (size_t p = 0; p < n; ++p) {
+    Vec3 x = P.pos[p];
+    if constexpr (Remap) remap.apply(x);
+    if (P.fixed[p] || P.clump[p] >= 0) {  // moved by the deformation only (members: then by their clump)
+      if constexpr (Remap) P.pos[p] = x;
+      continue;
+    }
+    const double hm = h / P.mass[p];
+    const Vec3 f = P.force[p];
+    Vec3 v = P.vel[p];
+    v += hm * kick(f, v);  // this step's second half kick
+    v += hm * kick(f, v);  // the next step's first half kick, with the same force
+    P.vel[p] = v;
+    P.pos[p] = x + dt * v;
+    if constexpr (Rotation) {
+      const double hi = h / P.inertia[p];
+      const Vec3 t = P.torque[p];
+      Vec3 w = P.omega[p];
+      w += hi * kick(t, w);
+      w += hi * kick(t, w);
+      P.omega[p] = w;
+    }
+  }
+}
+
+void set_bounds(PeriodicBox& box, const BoxRemap& r) {
+  for (int d = 0; d < 3; ++d)
+    if (r.axis[d]) box.lo[d] = r.new_lo[d], box.hi[d] = r.new_hi[d];
+}
 }  // namespace
+
+void World::set_box_deformation(const Vec3& rate) {
+  if (!rate.allFinite()) throw Error("box deformation: a strain rate is not finite");
+  if ((rate.array() != 0).any() && !box.enabled)
+    throw Error("box deformation: the World has no periodic box to deform");
+  box_deformation_.rate = rate;
+  box_deformation_.lo0 = box.lo;
+  box_deformation_.hi0 = box.hi;
+  box_deformation_.t0 = time;
+}
+
+void World::deform_box() {
+  if (!box_deformation_.active()) return;
+  const BoxRemap r = remap_at(box_deformation_, box, time);
+  auto& pos = particles.pos;
+  const size_t n = pos.size();
+#pragma omp parallel for schedule(static) num_threads(step_threads())
+  for (size_t p = 0; p < n; ++p) r.apply(pos[p]);
+  for (auto& c : clumps) r.apply(c.pos);
+  set_bounds(box, r);
+}
 
 int World::step_threads() const {
   const int most = omp_get_max_threads();
   if (most <= 1 || min_work_per_thread == 0) return most;
   const size_t work = pairs.size() + particles.size();
   return std::clamp(int(work / min_work_per_thread), 1, most);
+}
+
+// The first half kick of the clumps (and their drift), the walls' move, the clock, the members' sync.
+void World::first_half_of_bodies() {
+  const double h = 0.5 * settings.dt, dt = settings.dt, alpha = settings.local_damping;
+  for (auto& c : clumps) {
+    c.vel += (h / c.mass) * damped(c.force, c.vel, alpha);
+    c.pos += dt * c.vel;
+  }
+  integrate_clump_rotations(h, true);
+  for (auto& w : walls) w.point += dt * w.velocity;
+  time += dt;
+  sync_clump_members();
+}
+
+// The second half kick of the clumps.
+void World::second_half_of_bodies() {
+  const double h = 0.5 * settings.dt, alpha = settings.local_damping;
+  for (auto& c : clumps) c.vel += (h / c.mass) * damped(c.force, c.vel, alpha);
+  integrate_clump_rotations(h, false);
 }
 
 void World::integrate_first_half() {
@@ -40,14 +148,7 @@ void World::integrate_first_half() {
     P.pos[p] += dt * P.vel[p];
     if (settings.rotation) P.omega[p] += (h / P.inertia[p]) * damped(P.torque[p], P.omega[p], alpha);
   }
-  for (auto& c : clumps) {
-    c.vel += (h / c.mass) * damped(c.force, c.vel, alpha);
-    c.pos += dt * c.vel;
-  }
-  integrate_clump_rotations(h, true);
-  for (auto& w : walls) w.point += dt * w.velocity;
-  time += dt;
-  sync_clump_members();
+  first_half_of_bodies();
 }
 
 void World::integrate_second_half() {
@@ -60,8 +161,7 @@ void World::integrate_second_half() {
     P.vel[p] += (h / P.mass[p]) * damped(P.force[p], P.vel[p], alpha);
     if (settings.rotation) P.omega[p] += (h / P.inertia[p]) * damped(P.torque[p], P.omega[p], alpha);
   }
-  for (auto& c : clumps) c.vel += (h / c.mass) * damped(c.force, c.vel, alpha);
-  integrate_clump_rotations(h, false);
+  second_half_of_bodies();
   sync_clump_members();
 }
 
@@ -81,11 +181,38 @@ void World::update_walls() {
   }
 }
 
+// What step() does after its forces (the second half kick, the walls' servo, the box's deformation) and then
+// what the next step() does before its forces (the first half kick and the drift), in the same order for each
+// particle, so with the same results to the bit; the intermediate state is never seen.
+void World::integrate_between_steps() {
+  auto& P = particles;
+  const double h = 0.5 * settings.dt, dt = settings.dt, alpha = settings.local_damping;
+  const BoxRemap remap = remap_at(box_deformation_, box, time);
+  const bool damping = alpha != 0, deforming = box_deformation_.active();
+  // The pass compiled for each case, so that the common one (no damping, no deformation) carries no tests.
+  using Pass = void (*)(Particles&, double, double, double, const BoxRemap&, int);
+  static constexpr Pass passes[8] = {
+      between_steps_pass<false, false, false>, between_steps_pass<false, false, true>,
+      between_steps_pass<false, true, false>,  between_steps_pass<false, true, true>,
+      between_steps_pass<true, false, false>,  between_steps_pass<true, false, true>,
+      between_steps_pass<true, true, false>,   between_steps_pass<true, true, true>};
+  passes[4 * damping + 2 * settings.rotation + deforming](P, h, dt, alpha, remap, step_threads());
+  // The bodies as in integrate_second_half, the walls, the box, then as in integrate_first_half. The members'
+  // sync after the second half is left out: nothing reads them before the first half's sync overwrites them.
+  second_half_of_bodies();
+  update_walls();
+  for (auto& c : clumps) remap.apply(c.pos);
+  set_bounds(box, remap);
+  ++step_count;
+  first_half_of_bodies();
+}
+
 void World::step() {
   integrate_first_half();
   compute_forces();
   integrate_second_half();
   update_walls();
+  deform_box();
   ++step_count;
 }
 
@@ -96,7 +223,21 @@ void World::run(uint64_t steps) {
     compute_forces();
     settings.dt = dt;
   }
-  for (uint64_t s = 0; s < steps; ++s) step();
+  advance(steps);
+}
+
+void World::advance(uint64_t steps) {
+  if (steps == 0) return;
+  integrate_first_half();
+  compute_forces();
+  for (uint64_t s = 1; s < steps; ++s) {
+    integrate_between_steps();
+    compute_forces();
+  }
+  integrate_second_half();
+  update_walls();
+  deform_box();
+  ++step_count;
 }
 
 }  // namespace creepdem

@@ -6,6 +6,7 @@
 #include <creepdem/stage_host.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -287,9 +288,13 @@ int c_run_steps(void* h, uint64_t n) {
   return guarded(h, 1, [&] {
     World& w = W(h);
     const uint64_t every = std::max<uint64_t>(1, H(h).fault_check_interval);
-    for (uint64_t s = 0; s < n; ++s) {
-      if ((s & 63) == 0 && c_interrupted(h)) throw Error("interrupted");
-      w.step();
+    // In runs of up to 64 steps (World::advance fuses the integration between the steps of a run), each ending
+    // where the interrupt flag or the next fault check is looked at, as if stepped one at a time.
+    for (uint64_t done = 0; done < n;) {
+      if (c_interrupted(h)) throw Error("interrupted");
+      const uint64_t steps = std::min({n - done, uint64_t(64), every - w.step_count % every});
+      w.advance(steps);
+      done += steps;
       if ((w.step_count % every) == 0) H(h).check_faults();
     }
     H(h).check_faults();

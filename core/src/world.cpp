@@ -197,12 +197,12 @@ double World::stored_energy() const {
 Mat3 World::virial_stress(double volume) const {
   const auto& P = particles;
   Mat3 s = Mat3::Zero();
-  const Vec3 L = box.length();
   for (size_t k = 0; k < pairs.size(); ++k) {
     if (!(pairs.flags[k] & kActive) || pairs.j[k] < 0) continue;
     const int32_t i = pairs.i[k], j = pairs.j[k];
-    Vec3 d = P.pos[j] - P.pos[i];
-    if (box.enabled) d += Vec3(pairs.image[0][k] * L[0], pairs.image[1][k] * L[1], pairs.image[2][k] * L[2]);
+    // The branch vector i -> j at the last force evaluation (what its forces were computed at; positions may
+    // have moved since, with a deforming box), from its normal and overlap.
+    const Vec3 d = (P.radius[i] + P.radius[j] - pairs.overlap[k]) * pairs.normal[k];
     const Vec3 fj = pairs.fn[k] * pairs.normal[k] - pairs.fs[k];  // force on j
     s += fj * d.transpose();
   }

@@ -129,6 +129,17 @@ struct PeriodicBox {
   Vec3 length() const { return hi - lo; }
 };
 
+// A periodic box deformed at constant true strain rates (LAMMPS' `fix deform ... trate R remap x`): along each
+// axis with a rate, the length is L0 exp(R (t - t0)) about the centre the box had at t0. At the end of every step
+// the box takes the length for the World's time and every position (and clump centre) follows it in fractional
+// coordinates; velocities are unchanged. Pairs keep their periodic images, so the pair list stays valid.
+struct BoxDeformation {
+  Vec3 rate = Vec3::Zero();  // 1/s per axis; 0: the axis keeps its length
+  Vec3 lo0 = Vec3::Zero(), hi0 = Vec3::Zero();
+  double t0 = 0;
+  bool active() const { return (rate.array() != 0).any(); }
+};
+
 struct Settings {
   double dt = 1e-6;               // s
   double local_damping = 0.0;     // PFC local (non-viscous) damping coefficient, 0..1
@@ -171,9 +182,16 @@ class World {
   // Every clump at rest: its velocity and spin to zero, and so its members' (which follow the body).
   void stop_clumps();
 
-  // One explicit step: kick, drift, rebuild pairs if needed, forces, kick.
+  // One explicit step: kick, drift, rebuild pairs if needed, forces, kick (and the box's deformation, if set).
   void step();
+  // `steps` steps, the same in every bit as as many step() calls, with each step's last kick and the next one's
+  // first kick and drift in one pass over the particles (see integrate.cpp).
+  void advance(uint64_t steps);
+  // advance(steps), after first forces over a step of zero length if nothing has run yet.
   void run(uint64_t steps);
+  // Deforms the periodic box from now on at true strain rates `rate` (1/s per axis; all zero: stops).
+  void set_box_deformation(const Vec3& rate);
+  const BoxDeformation& box_deformation() const { return box_deformation_; }
   // Forces for the current positions without advancing time (also called by step()).
   void compute_forces();
   // Rebuilds the pair list now (keeps contact history of pairs that remain).
@@ -208,6 +226,7 @@ class World {
   }
   double stored_energy() const;
   // Virial stress of the particle system (Pa) over `volume`, tensile-positive convention; pressure = -trace/3.
+  // Its contact part is that of the last force evaluation (its forces at its branch vectors).
   Mat3 virial_stress(double volume) const;
 
   // On two or more threads, split the pair loop by the threads' measured speeds, so that a core slower than
@@ -280,6 +299,11 @@ class World {
   bool needs_rebuild() const;
   void integrate_first_half();
   void integrate_second_half();
+  void integrate_between_steps();
+  void first_half_of_bodies();
+  void second_half_of_bodies();
+  void deform_box();
+  BoxDeformation box_deformation_;
   void update_walls();
   void sync_clump_members();
   void integrate_clump_rotations(double half_dt, bool drift);
