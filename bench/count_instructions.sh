@@ -63,7 +63,7 @@ def part(name):
     if re.search(r"pair_loop|PairKernel|compute_forces|continued_particles|wall_sums|ForceSums", name):
         return "pair loop (forces.cpp: geometry, law input, tangent turns, sums)"
     if "ContactThunks" in name or "libcreepdem_" in name: return "contact laws (plugins)"
-    if "integrate_" in name: return "integration (integrate.cpp)"
+    if re.search(r"integrate_|between_steps|deform_box|of_bodies", name): return "integration (integrate.cpp)"
     if re.search(r"rebuild_pairs|needs_rebuild|neighbor", name): return "neighbour list (neighbor.cpp)"
     return "other"
 
