@@ -1,7 +1,8 @@
 // World::advance(n) fuses each step's last kick with the next step's first kick and drift (one pass over the
 // particles between steps instead of two, three with a deforming box). It must be step() n times to the bit:
 //  - walls (one a servo), two-sphere clumps, a fixed sphere, gravity: with and without local damping and
-//    rotation, advance(300), advance in uneven runs and 300 step() calls give the same state, every bit;
+//    rotation, advance(300), advance in uneven runs and 300 step() calls give the same state, every bit, with
+//    neighbour rebuilds inside the runs;
 //  - a periodic box deformed along x and z (World::set_box_deformation): the same, and its lengths follow
 //    L0 exp(rate t) about the centre, with particles that touch nothing keeping their fractional coordinates;
 //  - the virial's contact part, now taken from the last force evaluation's normals and overlaps, equals the
@@ -76,6 +77,7 @@ World walled_column(double damping, bool rotation) {
   w.settings.local_damping = damping;
   w.settings.rotation = rotation;
   w.settings.dt = 2e-6;
+  w.settings.skin = 4e-6;  // a neighbour rebuild every few tens of steps, inside advance()'s runs too
   return w;
 }
 
@@ -99,6 +101,7 @@ World periodic_lattice(double spacing_factor) {
       }
   w.settings.gravity = Vec3::Zero();
   w.settings.dt = 1e-6;
+  w.settings.skin = 10e-6;
   return w;
 }
 
@@ -109,6 +112,7 @@ bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
 // Everything a step changes, to compare bit for bit.
 void require_same_state(const World& a, const World& b) {
   BOOST_REQUIRE_EQUAL(a.step_count, b.step_count);
+  BOOST_CHECK_EQUAL(a.neighbor_builds, b.neighbor_builds);
   BOOST_CHECK(std::memcmp(&a.time, &b.time, sizeof(double)) == 0);
   BOOST_CHECK(same_bits(a.particles.pos, b.particles.pos));
   BOOST_CHECK(same_bits(a.particles.vel, b.particles.vel));
@@ -153,6 +157,7 @@ BOOST_AUTO_TEST_CASE(advance_is_step_repeated_to_the_bit_with_walls_clumps_and_a
           moved = std::max(moved, (stepped.particles.pos[p] - start.particles.pos[p]).norm());
         BOOST_TEST(moved > 1e-6);
         BOOST_TEST(stepped.active_contacts() > 100u);
+        BOOST_TEST(stepped.neighbor_builds > 4u);
         require_same_state(stepped, advanced);
         require_same_state(stepped, in_runs);
       }
@@ -170,9 +175,9 @@ BOOST_AUTO_TEST_CASE(a_deforming_periodic_box_the_same_through_advance_and_step)
   one_at_a_time(stepped, 300);
   advanced.advance(150), advanced.advance(150);
   require_same_state(stepped, advanced);
+  BOOST_TEST(stepped.neighbor_builds > 3u);
   const Vec3 L0 = Vec3::Constant(6 * 0.98e-3), L = stepped.box.length();
-  for (int d = 0; d < 3; ++d) BOOST_TEST(L[d] / (L0[d] * std::exp(rate[d] * stepped.time)) - 1 == 0.0,
-                                         boost::test_tools::tolerance(1e-12));
+  for (int d = 0; d < 3; ++d) BOOST_TEST(std::abs(L[d] / (L0[d] * std::exp(rate[d] * stepped.time)) - 1) < 1e-12);
   BOOST_TEST(0.5 * (stepped.box.lo + stepped.box.hi).z() == 0.5 * L0.z(), boost::test_tools::tolerance(1e-12));
 }
 
