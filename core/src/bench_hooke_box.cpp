@@ -104,10 +104,10 @@ HookeBoxResult run_hooke_box(const HookeBoxOptions& o, const std::function<void(
   auto volume = [&] { return w.box.length().prod(); };
   // LAMMPS' thermo at the end of a step: the virial of this step's forces (at their branch vectors, before the
   // box deformation) over the volume after it; contacts at the positions after it.
-  auto sample = [&](uint64_t step, const Mat3& virial) {
+  auto sample = [&](uint64_t step) {
     HookeBoxSample s;
     s.step = step;
-    const Mat3 stress = virial / volume();
+    const Mat3 stress = w.virial_stress(volume());
     s.pressure = stress.trace() / 3.0;
     s.pzz = stress(2, 2);
     s.contacts = touching_pairs(w);
@@ -121,7 +121,7 @@ HookeBoxResult run_hooke_box(const HookeBoxOptions& o, const std::function<void(
   r.threads = omp_get_max_threads();
 
   w.compute_forces();  // step 0, as LAMMPS' setup
-  r.first = sample(0, w.virial_stress(1.0));
+  r.first = sample(0);
   r.last = r.first;
   if (on_sample) on_sample(r.first);
   const uint64_t builds0 = w.neighbor_builds;
@@ -138,7 +138,7 @@ HookeBoxResult run_hooke_box(const HookeBoxOptions& o, const std::function<void(
     w.advance(next - s);
     s = next;
     const auto td = Clock::now();
-    r.last = sample(s, w.virial_stress(1.0));
+    r.last = sample(s);
     if (on_sample) on_sample(r.last);
     diagnostics_s += seconds_since(td);
   }

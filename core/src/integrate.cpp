@@ -207,14 +207,7 @@ void World::integrate_between_steps() {
   first_half_of_bodies();
 }
 
-void World::step() {
-  integrate_first_half();
-  compute_forces();
-  integrate_second_half();
-  update_walls();
-  deform_box();
-  ++step_count;
-}
+void World::step() { advance(1); }
 
 void World::run(uint64_t steps) {
   if (step_count == 0 && !pairs_valid_) {  // first forces, over a step of zero length (no history advanced)

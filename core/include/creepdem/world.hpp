@@ -182,7 +182,7 @@ class World {
   // Every clump at rest: its velocity and spin to zero, and so its members' (which follow the body).
   void stop_clumps();
 
-  // One explicit step: kick, drift, rebuild pairs if needed, forces, kick (and the box's deformation, if set).
+  // One explicit step (advance(1)): kick, drift, rebuild pairs if needed, forces, kick, the box's deformation if set.
   void step();
   // `steps` steps, the same in every bit as as many step() calls, with each step's last kick and the next one's
   // first kick and drift in one pass over the particles (see integrate.cpp).
