@@ -2,7 +2,8 @@
 // of hypre's set-up kept, every level's matrix recomputed from the new K. Checked on a grid of six-unknown bodies
 // with one loaded wall, like the quasi-static solver's K: refreshing from the same K changes nothing, from 2 K
 // halves the cycle's answer (a kept hierarchy would not), and after the stiffnesses change the refreshed
-// hierarchy preconditions conjugate gradients about as well as a new set-up.
+// hierarchy preconditions conjugate gradients about as well as a new set-up. Also: the finest level's matrix, which
+// the set-up writes into hypre's arrays itself, is what hypre's own assembly makes of K, to the bit.
 #define BOOST_TEST_MODULE amg_refresh
 #include <boost/test/included/unit_test.hpp>
 
@@ -11,6 +12,7 @@
 
 #include <Eigen/Dense>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -92,6 +94,22 @@ BOOST_AUTO_TEST_CASE(refresh_needs_a_set_up_of_the_same_size_with_our_cycle) {
   mg.setup(K, 1, AmgSmoother::chebyshev);
   BOOST_TEST(mg.refresh(K));
   BOOST_TEST(!mg.refresh(Eigen::SparseMatrix<double>(K.topLeftCorner(kRows - 1, kRows - 1))));
+}
+
+BOOST_AUTO_TEST_CASE(set_up_matrix_is_hypres_own_assembly_of_K) {
+  if (!AmgPreconditioner::available()) {
+    BOOST_TEST_MESSAGE("this build has no hypre: nothing to check");
+    return;
+  }
+  const Eigen::SparseMatrix<double> K = stiffness(2.0, 1);
+  AmgPreconditioner mg;
+  BOOST_TEST(!mg.matches_hypre_assembly(K));  // no set-up yet
+  mg.setup(K, 1, AmgSmoother::chebyshev);
+  BOOST_TEST(mg.matches_hypre_assembly(K));
+  // The check can fail: one entry off by a rounding step is another matrix.
+  Eigen::SparseMatrix<double> other = K;
+  other.valuePtr()[other.nonZeros() / 2] = std::nextafter(other.valuePtr()[other.nonZeros() / 2], 0.0);
+  BOOST_TEST(!mg.matches_hypre_assembly(other));
 }
 
 BOOST_AUTO_TEST_CASE(refreshed_hierarchy_is_that_of_the_new_matrix) {

@@ -21,7 +21,9 @@
 #pragma GCC diagnostic pop
 #include <mpi.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <mutex>
 #include <numeric>
 #include <vector>
@@ -80,8 +82,7 @@ void check(HYPRE_Int code, const char* what) {
 }  // namespace
 
 struct AmgPreconditioner::Impl {
-  HYPRE_IJMatrix A_ij = nullptr;
-  HYPRE_ParCSRMatrix A = nullptr;
+  hypre_ParCSRMatrix* A = nullptr;  // K in hypre's numbering (hypre_matrix)
   HYPRE_IJVector b_ij = nullptr, x_ij = nullptr;
   HYPRE_ParVector b = nullptr, x = nullptr;
   HYPRE_Solver amg = nullptr;
@@ -119,13 +120,60 @@ struct AmgPreconditioner::Impl {
     }
     return a;
   }
+  // K in hypre's numbering as hypre's own matrix, its arrays written here by all the threads, straight from K:
+  // hypre's assembly (HYPRE_IJMatrixSetValues) copies row by row on one core, from a copy of K in the new
+  // numbering (full fidelity, two threads: a set-up took 1.57 s that way, 1.38 s this way, 0.13 s of it here).
+  // The entries as that assembly leaves them, so that the hierarchy is the same to the bit: each row in K's
+  // order but for its diagonal entry, which is swapped with the row's first (hypre's smoothers and interpolations
+  // read the diagonal there). AmgPreconditioner::matches_hypre_assembly checks it against the assembly.
+  hypre_ParCSRMatrix* hypre_matrix(const Eigen::SparseMatrix<double>& K) const {
+    const int *outer = K.outerIndexPtr(), *inner = K.innerIndexPtr();
+    const double* value = K.valuePtr();
+    HYPRE_BigInt starts[2] = {0, HYPRE_BigInt(n)};
+    hypre_ParCSRMatrix* M =
+        hypre_ParCSRMatrixCreate(MPI_COMM_SELF, HYPRE_BigInt(n), HYPRE_BigInt(n), starts, starts, 0,
+                                 HYPRE_Int(K.nonZeros()), 0);
+    if (!M || hypre_ParCSRMatrixInitialize(M) != 0) {
+      if (M) hypre_ParCSRMatrixDestroy(M);
+      throw Error(fmt::format("multigrid preconditioner (hypre): a matrix of {} rows and {} entries could not be "
+                              "made (out of memory?)",
+                              n, K.nonZeros()));
+    }
+    hypre_CSRMatrix* d = hypre_ParCSRMatrixDiag(M);
+    HYPRE_Int *row = hypre_CSRMatrixI(d), *col = hypre_CSRMatrixJ(d);
+    HYPRE_Complex* entry = hypre_CSRMatrixData(d);
+    row[0] = 0;
+    for (Eigen::Index r = 0; r < n; ++r) {
+      const int old = unknown[size_t(r)];
+      row[r + 1] = row[r] + outer[old + 1] - outer[old];
+    }
+#pragma omp parallel for schedule(static)
+    for (Eigen::Index r = 0; r < n; ++r) {
+      const int old = unknown[size_t(r)];
+      const int first = row[r];
+      int to = first;
+      for (int k = outer[old]; k < outer[old + 1]; ++k, ++to) {
+        col[to] = position[size_t(inner[k])];
+        entry[to] = value[k];
+      }
+      for (int k = first; k < to; ++k) {
+        if (col[k] != HYPRE_Int(r)) continue;
+        std::swap(col[k], col[first]);
+        std::swap(entry[k], entry[first]);
+        break;
+      }
+    }
+    hypre_ParCSRMatrixSetNumNonzeros(M);
+    hypre_ParCSRMatrixSetDNumNonzeros(M);
+    return M;
+  }
   mutable Eigen::VectorXd in, out;  // a vector in hypre's order
 
   void release() {
     ours.reset();
     refreshed.clear(), transposed.clear();
     if (amg) HYPRE_BoomerAMGDestroy(amg), amg = nullptr;
-    if (A_ij) HYPRE_IJMatrixDestroy(A_ij), A_ij = nullptr, A = nullptr;
+    if (A) hypre_ParCSRMatrixDestroy(A), A = nullptr;
     if (b_ij) HYPRE_IJVectorDestroy(b_ij), b_ij = nullptr, b = nullptr;
     if (x_ij) HYPRE_IJVectorDestroy(x_ij), x_ij = nullptr, x = nullptr;
     n = 0;
@@ -162,21 +210,9 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
   m.unknown = reverse_cuthill_mckee_unknowns(K.outerIndexPtr(), K.innerIndexPtr(), n, walls);
   m.position.resize(static_cast<size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) m.position[size_t(m.unknown[size_t(i)])] = int(i);
-  const CsrMatrix A0 = m.in_hypre_order(K);
-  std::vector<HYPRE_Int> row_sizes(static_cast<size_t>(n)), offd(static_cast<size_t>(n), 0);
-  for (Eigen::Index r = 0; r < n; ++r) row_sizes[size_t(r)] = A0.outer[size_t(r) + 1] - A0.outer[size_t(r)];
+  m.A = m.hypre_matrix(K);
   m.index.resize(size_t(n));
   std::iota(m.index.begin(), m.index.end(), HYPRE_BigInt(0));
-  check(HYPRE_IJMatrixCreate(MPI_COMM_SELF, 0, HYPRE_BigInt(n - 1), 0, HYPRE_BigInt(n - 1), &m.A_ij),
-        "matrix creation");
-  HYPRE_IJMatrixSetObjectType(m.A_ij, HYPRE_PARCSR);
-  HYPRE_IJMatrixSetDiagOffdSizes(m.A_ij, row_sizes.data(), offd.data());
-  HYPRE_IJMatrixInitialize(m.A_ij);
-  check(HYPRE_IJMatrixSetValues(m.A_ij, HYPRE_Int(n), row_sizes.data(), m.index.data(), A0.inner.data(),
-                                A0.value.data()),
-        "matrix assembly");
-  check(HYPRE_IJMatrixAssemble(m.A_ij), "matrix assembly");
-  HYPRE_IJMatrixGetObject(m.A_ij, reinterpret_cast<void**>(&m.A));
   m.b_ij = m.make_vector(m.b);
   m.x_ij = m.make_vector(m.x);
 
@@ -219,6 +255,37 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
     m.ours = std::make_unique<ChebyshevVCycle>();
     m.ours->setup(A, interpolations(data), 2, 0.3, m.bodies());
   }
+}
+
+bool AmgPreconditioner::matches_hypre_assembly(const Eigen::SparseMatrix<double>& K) const {
+  const Impl& m = *impl_;
+  if (!m.A || K.rows() != m.n) return false;
+  const Eigen::Index n = m.n;
+  const CsrMatrix A0 = m.in_hypre_order(K);
+  std::vector<HYPRE_Int> row_sizes(static_cast<size_t>(n)), offd(static_cast<size_t>(n), 0);
+  for (Eigen::Index r = 0; r < n; ++r) row_sizes[size_t(r)] = A0.outer[size_t(r) + 1] - A0.outer[size_t(r)];
+  HYPRE_IJMatrix ij = nullptr;
+  check(HYPRE_IJMatrixCreate(MPI_COMM_SELF, 0, HYPRE_BigInt(n - 1), 0, HYPRE_BigInt(n - 1), &ij), "matrix creation");
+  HYPRE_IJMatrixSetObjectType(ij, HYPRE_PARCSR);
+  HYPRE_IJMatrixSetDiagOffdSizes(ij, row_sizes.data(), offd.data());
+  HYPRE_IJMatrixInitialize(ij);
+  check(HYPRE_IJMatrixSetValues(ij, HYPRE_Int(n), row_sizes.data(), m.index.data(), A0.inner.data(),
+                                A0.value.data()),
+        "matrix assembly");
+  check(HYPRE_IJMatrixAssemble(ij), "matrix assembly");
+  hypre_ParCSRMatrix* assembled = nullptr;
+  HYPRE_IJMatrixGetObject(ij, reinterpret_cast<void**>(&assembled));
+  const hypre_CSRMatrix *a = hypre_ParCSRMatrixDiag(assembled), *ours = hypre_ParCSRMatrixDiag(m.A);
+  const size_t nnz = size_t(K.nonZeros());
+  // The values compared as bits (memcmp): the same hierarchy to the bit needs the same bits.
+  const bool same = hypre_CSRMatrixNumRows(a) == hypre_CSRMatrixNumRows(ours) &&
+                    hypre_CSRMatrixNumNonzeros(a) == hypre_CSRMatrixNumNonzeros(ours) &&
+                    hypre_CSRMatrixNumNonzeros(hypre_ParCSRMatrixOffd(m.A)) == 0 &&
+                    std::equal(hypre_CSRMatrixI(a), hypre_CSRMatrixI(a) + n + 1, hypre_CSRMatrixI(ours)) &&
+                    std::equal(hypre_CSRMatrixJ(a), hypre_CSRMatrixJ(a) + nnz, hypre_CSRMatrixJ(ours)) &&
+                    std::memcmp(hypre_CSRMatrixData(a), hypre_CSRMatrixData(ours), nnz * sizeof(double)) == 0;
+  HYPRE_IJMatrixDestroy(ij);
+  return same;
 }
 
 bool AmgPreconditioner::refresh(const Eigen::SparseMatrix<double>& K) {
@@ -269,6 +336,7 @@ bool AmgPreconditioner::ready() const { return false; }
 Eigen::Index AmgPreconditioner::rows() const { return 0; }
 void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>&, Eigen::Index, AmgSmoother) {}
 bool AmgPreconditioner::refresh(const Eigen::SparseMatrix<double>&) { return false; }
+bool AmgPreconditioner::matches_hypre_assembly(const Eigen::SparseMatrix<double>&) const { return false; }
 void AmgPreconditioner::apply(const Eigen::VectorXd&, Eigen::VectorXd&) const {}
 
 #endif

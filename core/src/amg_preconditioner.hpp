@@ -43,6 +43,9 @@ class AmgPreconditioner {
   // and the hierarchy's matrices are then those of K exactly. False (nothing done) without a set-up of K's size
   // with our own cycle (AmgSmoother::chebyshev over a hierarchy it could take).
   bool refresh(const Eigen::SparseMatrix<double>& K);
+  // For the tests: whether the finest level's matrix, which setup writes into hypre's arrays itself, is what
+  // hypre's own assembly (HYPRE_IJMatrixSetValues) makes of K (the same entries in the same order, to the bit).
+  bool matches_hypre_assembly(const Eigen::SparseMatrix<double>& K) const;
   bool ready() const;
   Eigen::Index rows() const;
   // z = one V-cycle applied to r (an approximation of K^-1 r for the K of the last setup).
