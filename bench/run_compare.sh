@@ -106,11 +106,16 @@ load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 gcc -O3 -march=native -fno-tree-loop-distribute-patterns -o "$work/membw" "$work/membw.c"
 "$work/membw" 200 > "$work/membw_dram.txt"
 "$work/membw" 4 > "$work/membw_cache.txt"
+# ... and how the bandwidth grows from one core to two (bench/triad_threads.c): DRAM-sized and cache-sized arrays.
+gcc -O3 -march=native -fopenmp -fno-tree-loop-distribute-patterns -o "$work/triad_threads" "$here/triad_threads.c"
+for t in 1 2; do
+  for mb in 200 8; do OMP_NUM_THREADS=$t OMP_PROC_BIND=true "$work/triad_threads" "$mb"; done
+done > "$work/triad_threads.txt"
 
 python3 - "$log" "$steps" "$reps" "$load_before" "$load_after" "$work/membw_dram.txt" "$work/membw_cache.txt" \
-  "$build" "$native" <<'EOF'
+  "$build" "$native" "$work/triad_threads.txt" <<'EOF'
 import re, statistics, sys, platform, subprocess
-log, steps, reps, lb, la, dram, cache, build, native = sys.argv[1:10]
+log, steps, reps, lb, la, dram, cache, build, native, triads = sys.argv[1:11]
 steps = int(steps)
 rows = [l.rstrip("\n").split("\t") for l in open(log)]
 N = 20000
@@ -171,6 +176,13 @@ def grab(path, key):
 print(f"* memory bandwidth here (anchors' membw.c, one core, best of 10): DRAM (3 x 200 MB) triad "
       f"{grab(dram, 'triad'):.1f} GB/s, copy {grab(dram, 'copy'):.1f} GB/s; cache-resident (3 x 4 MB) triad "
       f"{grab(cache, 'triad'):.1f} GB/s")
+tt = {(float(m.group(1)), int(m.group(2))): float(m.group(3)) for m in
+      re.finditer(r"3 x ([0-9.]+) MB, threads (\d+): triad ([0-9.]+) GB/s", open(triads).read())}
+def over_threads(mb, what):
+    one, two = tt.get((mb, 1), float("nan")), tt.get((mb, 2), float("nan"))
+    return f"{what} (3 x {mb:.0f} MB) {one:.1f} GB/s on one core, {two:.1f} on two ({two / one:.2f}x)"
+print(f"* triad over threads (bench/triad_threads.c, best of 10): {over_threads(200.0, 'DRAM')}; "
+      f"{over_threads(8.0, 'cache-sized')}")
 fma = re.search(r"([0-9.]+) GFLOP/s", open(dram).read())
 if fma: print(f"* FMA peak-ish, one core: {float(fma.group(1)):.1f} GFLOP/s")
 EOF
