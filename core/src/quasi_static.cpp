@@ -502,7 +502,6 @@ QuasiStaticStats QuasiStaticSolver::advance(double dt, const std::vector<WallLoa
   std::vector<double> overlap(C.overlap.begin(), C.overlap.end());
   const int H = C.history_stride;
   const Vec3 L = w.box.length();
-  std::vector<double> scratch(H);
   // What a contact law is told of pair (i, j) (j < 0: a wall) at this overlap and normal.
   const auto law_input = [&](int32_t i, int32_t j, const Vec3& n, double overlap_now, double step) {
     creepdem_contact_input in{};
@@ -517,86 +516,100 @@ QuasiStaticStats QuasiStaticSolver::advance(double dt, const std::vector<WallLoa
     in.phase_pair = j >= 0 ? P.phase[i] * kPhaseCount + P.phase[j] : 100 + P.phase[i];
     return in;
   };
-  for (size_t k = 0; k < np; ++k) {
-    if (!(C.flags[k] & kActive)) continue;
-    const int32_t i = C.i[k], j = C.j[k];
-    const ContactModel& m = w.models[C.model[k]];
-    const double* params = m.params(C.param_set[k]);
-    const Vec3& n = C.normal[k];
-    creepdem_contact_input in = law_input(i, j, n, C.overlap[k], dt);
-    in.bonded = (C.flags[k] & kBonded) ? 1 : 0;
-    auto probe = [&](double d_overlap, const Vec3& shear) {
-      std::copy_n(C.history.data() + k * H, H, scratch.data());
-      creepdem_contact_input q = in;
-      q.overlap += d_overlap;
-      q.overlap_rate = d_overlap / dt;
-      for (int d = 0; d < 3; ++d) q.shear_velocity[d] = shear[d] / dt;
-      creepdem_contact_output out{};
-      m.info->contact->compute(params, &q, scratch.data(), &out);
-      return std::make_pair(out.normal_force, Vec3(out.shear_force[0], out.shear_force[1], out.shear_force[2]));
-    };
-    const auto [fn0, fs0] = probe(0, Vec3::Zero());
-    const auto [fn1, fs1_unused] = probe(opt_.probe, Vec3::Zero());
-    (void)fs1_unused;
-    Vec3 t = n.unitOrthogonal();
-    const auto [fn2_unused, fs2] = probe(0, opt_.probe * t);
-    (void)fn2_unused;
-    Linearised& li = lin[k];
-    li.an = fn0;
-    li.bn = (fn1 - fn0) / opt_.probe;
-    const double bs = (fs2 - fs0).dot(t) / opt_.probe;
-    const Vec3 fs_plane = fs0 - fs0.dot(n) * n;
-    li.f0 = -fn0 * n + fs_plane;
-    // Normal: F_i = -(an + bn dun) n with dun = -(n . dd), so the normal part of Kc is bn n n^T.
-    li.kc = li.bn * n * n.transpose() + bs * (Mat3::Identity() - n * n.transpose());
-    use[k] = 1;
-    lin_valid[k] = 1;
+  // Each pair's linearisation is its own (its entries of lin, use, lin_valid, and a scratch history per thread),
+  // so the threads share the pairs: the same numbers at any thread count. (These loops, the active-set passes'
+  // below and the contact laws' probes were the step's own serial code: ~12 s of a full-fidelity loading of
+  // ~275 s on two threads, perf samples, 2026-12-24.)
+  const int threads = w.step_threads();
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<double> scratch(H);
+#pragma omp for schedule(static)
+    for (size_t k = 0; k < np; ++k) {
+      if (!(C.flags[k] & kActive)) continue;
+      const int32_t i = C.i[k], j = C.j[k];
+      const ContactModel& m = w.models[C.model[k]];
+      const double* params = m.params(C.param_set[k]);
+      const Vec3& n = C.normal[k];
+      creepdem_contact_input in = law_input(i, j, n, C.overlap[k], dt);
+      in.bonded = (C.flags[k] & kBonded) ? 1 : 0;
+      auto probe = [&](double d_overlap, const Vec3& shear) {
+        std::copy_n(C.history.data() + k * H, H, scratch.data());
+        creepdem_contact_input q = in;
+        q.overlap += d_overlap;
+        q.overlap_rate = d_overlap / dt;
+        for (int d = 0; d < 3; ++d) q.shear_velocity[d] = shear[d] / dt;
+        creepdem_contact_output out{};
+        m.info->contact->compute(params, &q, scratch.data(), &out);
+        return std::make_pair(out.normal_force, Vec3(out.shear_force[0], out.shear_force[1], out.shear_force[2]));
+      };
+      const auto [fn0, fs0] = probe(0, Vec3::Zero());
+      const auto [fn1, fs1_unused] = probe(opt_.probe, Vec3::Zero());
+      (void)fs1_unused;
+      Vec3 t = n.unitOrthogonal();
+      const auto [fn2_unused, fs2] = probe(0, opt_.probe * t);
+      (void)fn2_unused;
+      Linearised& li = lin[k];
+      li.an = fn0;
+      li.bn = (fn1 - fn0) / opt_.probe;
+      const double bs = (fs2 - fs0).dot(t) / opt_.probe;
+      const Vec3 fs_plane = fs0 - fs0.dot(n) * n;
+      li.f0 = -fn0 * n + fs_plane;
+      // Normal: F_i = -(an + bn dun) n with dun = -(n . dd), so the normal part of Kc is bn n n^T.
+      li.kc = li.bn * n * n.transpose() + bs * (Mat3::Identity() - n * n.transpose());
+      use[k] = 1;
+      lin_valid[k] = 1;
+    }
   }
   // Near pairs (in the neighbour list, not touching): a step that moves two bodies into each other would
   // otherwise bury a contact it never saw, whose force appears only after the commit (an out-of-balance
   // force of a fresh contact's stiffness times the overlap, seen as the platen stress drifting off its target).
   // Each is a potential contact with the normal stiffness a fresh contact has over dt and no shear, so its
   // force is bn (dun - gap); it enters the active set when the solution closes it.
-  std::vector<double> fresh(H);
-  for (size_t k = 0; k < np; ++k) {
-    if ((C.flags[k] & kActive) || (C.flags[k] & kBonded)) continue;
-    const int32_t i = C.i[k], j = C.j[k];
-    Vec3 n;
-    double ov;
-    if (j >= 0) {
-      Vec3 d = P.pos[j] - P.pos[i];
-      if (w.box.enabled) d += Vec3(C.image[0][k] * L[0], C.image[1][k] * L[1], C.image[2][k] * L[2]);
-      const double dist = d.norm();
-      if (!(dist > 0)) continue;
-      ov = P.radius[i] + P.radius[j] - dist;
-      n = d / dist;
-    } else {
-      const Wall& wl = w.walls[-j - 1];
-      if (!wl.enabled) continue;
-      ov = P.radius[i] - (P.pos[i] - wl.point).dot(wl.normal);
-      n = -wl.normal;
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<double> fresh(H);
+#pragma omp for schedule(static)
+    for (size_t k = 0; k < np; ++k) {
+      if ((C.flags[k] & kActive) || (C.flags[k] & kBonded)) continue;
+      const int32_t i = C.i[k], j = C.j[k];
+      Vec3 n;
+      double ov;
+      if (j >= 0) {
+        Vec3 d = P.pos[j] - P.pos[i];
+        if (w.box.enabled) d += Vec3(C.image[0][k] * L[0], C.image[1][k] * L[1], C.image[2][k] * L[2]);
+        const double dist = d.norm();
+        if (!(dist > 0)) continue;
+        ov = P.radius[i] + P.radius[j] - dist;
+        n = d / dist;
+      } else {
+        const Wall& wl = w.walls[-j - 1];
+        if (!wl.enabled) continue;
+        ov = P.radius[i] - (P.pos[i] - wl.point).dot(wl.normal);
+        n = -wl.normal;
+      }
+      const ContactAssignment& a = j < 0 ? w.wall_assign[P.phase[i]] : w.particle_assign[P.phase[i]][P.phase[j]];
+      if (a.model < 0 || ov > 0) continue;
+      const ContactModel& m = w.models[a.model];
+      const double* params = m.params(a.param_set);
+      creepdem_contact_input in = law_input(i, j, n, opt_.probe, dt);
+      in.overlap_rate = opt_.probe / dt;
+      std::fill(fresh.begin(), fresh.end(), 0.0);
+      m.info->contact->init_history(params, &in, fresh.data());
+      creepdem_contact_output out{};
+      m.info->contact->compute(params, &in, fresh.data(), &out);
+      const double bn = out.normal_force / opt_.probe;
+      if (!(bn > 0) || !std::isfinite(bn)) continue;
+      Linearised& li = lin[k];
+      li.an = bn * ov;  // ov <= 0: the gap
+      li.bn = bn;
+      li.f0 = -li.an * n;
+      li.kc = bn * n * n.transpose();
+      normal[k] = n;
+      overlap[k] = ov;
+      lin_valid[k] = 1;
+      potential[k] = 1;
     }
-    const ContactAssignment& a = j < 0 ? w.wall_assign[P.phase[i]] : w.particle_assign[P.phase[i]][P.phase[j]];
-    if (a.model < 0 || ov > 0) continue;
-    const ContactModel& m = w.models[a.model];
-    const double* params = m.params(a.param_set);
-    creepdem_contact_input in = law_input(i, j, n, opt_.probe, dt);
-    in.overlap_rate = opt_.probe / dt;
-    std::fill(fresh.begin(), fresh.end(), 0.0);
-    m.info->contact->init_history(params, &in, fresh.data());
-    creepdem_contact_output out{};
-    m.info->contact->compute(params, &in, fresh.data(), &out);
-    const double bn = out.normal_force / opt_.probe;
-    if (!(bn > 0) || !std::isfinite(bn)) continue;
-    Linearised& li = lin[k];
-    li.an = bn * ov;  // ov <= 0: the gap
-    li.bn = bn;
-    li.f0 = -li.an * n;
-    li.kc = bn * n * n.transpose();
-    normal[k] = n;
-    overlap[k] = ov;
-    lin_valid[k] = 1;
-    potential[k] = 1;
   }
 
   QuasiStaticStats stats;
@@ -694,6 +707,8 @@ QuasiStaticStats QuasiStaticSolver::advance(double dt, const std::vector<WallLoa
     // its whole load); so that passes cannot cycle, a pair changes its state at most twice per step.
     size_t released = 0, closed = 0;
     const double switch_force = opt_.switch_tolerance * load;
+    // Each pair's decision is its own (the counts are integers: any order gives them), so the threads share them.
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(+ : released, closed)
     for (size_t k = 0; k < np; ++k) {
       if (!lin_valid[k] || (C.flags[k] & kBonded) || flips[k] >= 2) continue;
       const int32_t i = C.i[k], j = C.j[k];
