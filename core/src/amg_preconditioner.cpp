@@ -98,50 +98,13 @@ struct AmgPreconditioner::Impl {
 
   // The finest level is K in the bodies' new order (whole bodies, walls last): 6 x 6 blocks but the walls'.
   int bodies() const { return (n - walls) % 6 == 0 ? int((n - walls) / 6) : 0; }
-  // K's rows and columns in hypre's numbering.
-  CsrMatrix in_hypre_order(const Eigen::SparseMatrix<double>& K) const {
-    CsrMatrix a;
-    a.rows = a.cols = int(n);
-    a.outer.assign(size_t(n) + 1, 0);
-    const int* outer = K.outerIndexPtr();
-    for (Eigen::Index r = 0; r < n; ++r) {
-      const int old = unknown[size_t(r)];
-      a.outer[size_t(r) + 1] = a.outer[size_t(r)] + outer[old + 1] - outer[old];
-    }
-    a.inner.resize(size_t(K.nonZeros())), a.value.resize(size_t(K.nonZeros()));
-#pragma omp parallel for schedule(static)
-    for (Eigen::Index r = 0; r < n; ++r) {
-      const int old = unknown[size_t(r)];
-      int to = a.outer[size_t(r)];
-      for (int k = outer[old]; k < outer[old + 1]; ++k, ++to) {
-        a.inner[size_t(to)] = position[size_t(K.innerIndexPtr()[k])];
-        a.value[size_t(to)] = K.valuePtr()[k];
-      }
-    }
-    return a;
-  }
-  // K in hypre's numbering as hypre's own matrix, its arrays written here by all the threads, straight from K:
-  // hypre's assembly (HYPRE_IJMatrixSetValues) copies row by row on one core, from a copy of K in the new
-  // numbering (full fidelity, two threads: a set-up took 1.57 s that way, 1.38 s this way, 0.13 s of it here).
-  // The entries as that assembly leaves them, so that the hierarchy is the same to the bit: each row in K's
-  // order but for its diagonal entry, which is swapped with the row's first (hypre's smoothers and interpolations
-  // read the diagonal there). AmgPreconditioner::matches_hypre_assembly checks it against the assembly.
-  hypre_ParCSRMatrix* hypre_matrix(const Eigen::SparseMatrix<double>& K) const {
+  // K's rows and columns in hypre's numbering, written into row (n + 1 starts), col and entry (K's entry count
+  // each): each row's entries in K's order, the rows on all the threads. With diagonal_first, each row's diagonal
+  // entry is swapped with its first, which is where hypre's assembly puts it (see hypre_matrix).
+  void write_in_hypre_order(const Eigen::SparseMatrix<double>& K, int* row, int* col, double* entry,
+                            bool diagonal_first) const {
     const int *outer = K.outerIndexPtr(), *inner = K.innerIndexPtr();
     const double* value = K.valuePtr();
-    HYPRE_BigInt starts[2] = {0, HYPRE_BigInt(n)};
-    hypre_ParCSRMatrix* M =
-        hypre_ParCSRMatrixCreate(MPI_COMM_SELF, HYPRE_BigInt(n), HYPRE_BigInt(n), starts, starts, 0,
-                                 HYPRE_Int(K.nonZeros()), 0);
-    if (!M || hypre_ParCSRMatrixInitialize(M) != 0) {
-      if (M) hypre_ParCSRMatrixDestroy(M);
-      throw Error(fmt::format("multigrid preconditioner (hypre): a matrix of {} rows and {} entries could not be "
-                              "made (out of memory?)",
-                              n, K.nonZeros()));
-    }
-    hypre_CSRMatrix* d = hypre_ParCSRMatrixDiag(M);
-    HYPRE_Int *row = hypre_CSRMatrixI(d), *col = hypre_CSRMatrixJ(d);
-    HYPRE_Complex* entry = hypre_CSRMatrixData(d);
     row[0] = 0;
     for (Eigen::Index r = 0; r < n; ++r) {
       const int old = unknown[size_t(r)];
@@ -156,13 +119,41 @@ struct AmgPreconditioner::Impl {
         col[to] = position[size_t(inner[k])];
         entry[to] = value[k];
       }
+      if (!diagonal_first) continue;
       for (int k = first; k < to; ++k) {
-        if (col[k] != HYPRE_Int(r)) continue;
+        if (col[k] != int(r)) continue;
         std::swap(col[k], col[first]);
         std::swap(entry[k], entry[first]);
         break;
       }
     }
+  }
+  CsrMatrix in_hypre_order(const Eigen::SparseMatrix<double>& K) const {
+    CsrMatrix a;
+    a.rows = a.cols = int(n);
+    a.outer.resize(size_t(n) + 1), a.inner.resize(size_t(K.nonZeros())), a.value.resize(size_t(K.nonZeros()));
+    write_in_hypre_order(K, a.outer.data(), a.inner.data(), a.value.data(), false);
+    return a;
+  }
+  // K in hypre's numbering as hypre's own matrix, its arrays written here by all the threads, straight from K:
+  // hypre's assembly (HYPRE_IJMatrixSetValues) copies row by row on one core, from a copy of K in the new
+  // numbering (full fidelity, two threads: a set-up took 1.57 s that way, 1.38 s this way, 0.13 s of it here).
+  // The entries as that assembly leaves them, so that the hierarchy is the same to the bit: each row in K's
+  // order but for its diagonal entry, which is swapped with the row's first (hypre's smoothers and interpolations
+  // read the diagonal there). AmgPreconditioner::matches_hypre_assembly checks it against the assembly.
+  hypre_ParCSRMatrix* hypre_matrix(const Eigen::SparseMatrix<double>& K) const {
+    HYPRE_BigInt starts[2] = {0, HYPRE_BigInt(n)};
+    hypre_ParCSRMatrix* M =
+        hypre_ParCSRMatrixCreate(MPI_COMM_SELF, HYPRE_BigInt(n), HYPRE_BigInt(n), starts, starts, 0,
+                                 HYPRE_Int(K.nonZeros()), 0);
+    if (!M || hypre_ParCSRMatrixInitialize(M) != 0) {
+      if (M) hypre_ParCSRMatrixDestroy(M);
+      throw Error(fmt::format("multigrid preconditioner (hypre): a matrix of {} rows and {} entries could not be "
+                              "made (out of memory?)",
+                              n, K.nonZeros()));
+    }
+    hypre_CSRMatrix* d = hypre_ParCSRMatrixDiag(M);
+    write_in_hypre_order(K, hypre_CSRMatrixI(d), hypre_CSRMatrixJ(d), hypre_CSRMatrixData(d), true);
     hypre_ParCSRMatrixSetNumNonzeros(M);
     hypre_ParCSRMatrixSetDNumNonzeros(M);
     return M;
