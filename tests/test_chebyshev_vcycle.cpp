@@ -1,12 +1,13 @@
 // Our multigrid cycle over a given hierarchy (core/src/chebyshev_vcycle.hpp), on a two-level hierarchy built here
 // (no hypre needed): a symmetric positive operator, as conjugate gradients require, and a preconditioner that cuts
-// their iterations several-fold against none.
+// their iterations several-fold against none; its finest level prepared first gives the same cycle.
 #define BOOST_TEST_MODULE chebyshev_vcycle
 #include <boost/test/included/unit_test.hpp>
 
 #include "../core/src/chebyshev_vcycle.hpp"
 #include "cg_iterations.hpp"
 
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -121,4 +122,34 @@ BOOST_AUTO_TEST_CASE(a_level_without_stiffness_gives_a_finite_cycle) {
   cycle.apply(random_vector(int(A.rows()), 4), z);
   BOOST_TEST(z.allFinite());
   BOOST_TEST(z.norm() == 0.0);
+}
+
+// The finest level prepared first (setup_finest, which AmgPreconditioner runs beside hypre's set-up) gives the
+// cycle that setup alone gives, to the bit, with blocks and without; prepared for other arrays or another body
+// count, it is not kept.
+BOOST_AUTO_TEST_CASE(the_finest_level_prepared_first_gives_the_same_cycle) {
+  RowMatrix A = fine_matrix(), P = aggregation();
+  RowMatrix Ac = RowMatrix(P.transpose() * A * P);
+  RowMatrix other = 3.0 * A;
+  A.makeCompressed(), P.makeCompressed(), Ac.makeCompressed(), other.makeCompressed();
+  const Eigen::VectorXd r = random_vector(int(A.rows()), 5);
+  const auto cycle_of = [&](int bodies, const RowMatrix* prepared, int prepared_bodies) {
+    creepdem::ChebyshevVCycle cycle;
+    if (prepared) cycle.setup_finest(view(*prepared), prepared_bodies);
+    cycle.setup({view(A), view(Ac)}, {view(P)}, 2, 0.3, bodies);
+    Eigen::VectorXd z;
+    cycle.apply(r, z);
+    return z;
+  };
+  const auto same = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * size_t(a.size())) == 0;
+  };
+  const int bodies = kSide * kSide * kSide / 6;
+  for (int b : {0, bodies}) {
+    const Eigen::VectorXd alone = cycle_of(b, nullptr, 0);
+    BOOST_TEST(alone.norm() > 0);
+    BOOST_TEST(same(cycle_of(b, &A, b), alone), "prepared, " << b << " bodies");
+    BOOST_TEST(same(cycle_of(b, &other, b), alone), "prepared for other arrays, " << b << " bodies");
+    BOOST_TEST(same(cycle_of(b, &A, b == 0 ? bodies : 0), alone), "prepared for other bodies, " << b << " bodies");
+  }
 }

@@ -20,10 +20,12 @@
 #include <_hypre_parcsr_ls.h>
 #pragma GCC diagnostic pop
 #include <mpi.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <mutex>
 #include <numeric>
 #include <vector>
@@ -234,16 +236,38 @@ void AmgPreconditioner::setup(const Eigen::SparseMatrix<double>& K, Eigen::Index
   HYPRE_BoomerAMGSetMaxIter(m.amg, 1);
   HYPRE_BoomerAMGSetTol(m.amg, 0.0);
   HYPRE_BoomerAMGSetPrintLevel(m.amg, 0);
-  check(HYPRE_BoomerAMGSetup(m.amg, m.A, m.b, m.x), "multigrid set-up");
+  // hypre's set-up runs on one core (Debian's hypre has no OpenMP; and MPI is initialised for the main thread
+  // only, so it runs on this one). Our cycle's finest level needs only K in hypre's numbering, which hypre reads
+  // and leaves as it is (matches_hypre_assembly compares it after the set-up): on two threads or more it is
+  // prepared beside hypre's set-up, on another thread, instead of after it.
+  std::unique_ptr<ChebyshevVCycle> ours;
+  if (smoother == AmgSmoother::chebyshev) ours = std::make_unique<ChebyshevVCycle>();
+  HYPRE_Int code = 0;
+  std::exception_ptr failed;  // (an exception must not leave a parallel region)
+  const int team = ours && omp_get_max_threads() > 1 ? 2 : 1;
+#pragma omp parallel num_threads(team)
+  {
+    if (omp_get_thread_num() == 0) code = HYPRE_BoomerAMGSetup(m.amg, m.A, m.b, m.x);
+    if (ours && omp_get_thread_num() == team - 1) {
+      omp_set_num_threads(1);  // on this thread alone: the other is hypre's
+      try {
+        ours->setup_finest(view_of(m.A), m.bodies());
+      } catch (...) {
+        failed = std::current_exception();
+      }
+    }
+  }
+  check(code, "multigrid set-up");
+  if (failed) std::rethrow_exception(failed);
   auto* data = reinterpret_cast<hypre_ParAMGData*>(m.amg);
   const int levels = hypre_ParAMGDataNumLevels(data);
   // Our cycle solves its coarsest level densely: when hypre stopped coarsening early (a level cap, a matrix it
   // cannot coarsen), its own cycle serves instead.
   const int coarsest = hypre_CSRMatrixNumRows(hypre_ParCSRMatrixDiag(hypre_ParAMGDataAArray(data)[levels - 1]));
-  if (smoother == AmgSmoother::chebyshev && coarsest <= 2000) {
+  if (ours && coarsest <= 2000) {
     std::vector<ChebyshevVCycle::CsrView> A(static_cast<size_t>(levels));
     for (int l = 0; l < levels; ++l) A[size_t(l)] = view_of(hypre_ParAMGDataAArray(data)[l]);
-    m.ours = std::make_unique<ChebyshevVCycle>();
+    m.ours = std::move(ours);
     m.ours->setup(A, interpolations(data), 2, 0.3, m.bodies());
   }
 }

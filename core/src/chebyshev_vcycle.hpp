@@ -35,35 +35,49 @@ class ChebyshevVCycle {
   using CsrView = CsrRef;  // a matrix owned by someone else (hypre, a refresh), as compressed rows
   // levels[l] the matrix of level l; interpolation[l] from level l + 1 to l (hypre's P). With bodies > 0, the
   // finest level's first 6 x bodies rows and columns are 6 x 6 blocks (see block_rows.hpp).
+  // (The finest level's part of it may be done first, by setup_finest.)
   void setup(const std::vector<CsrView>& levels, const std::vector<CsrView>& interpolation, int degree,
              double fraction, int bodies = 0) {
+    const bool finest_ready = prepared_ && !levels.empty() && same_matrix(levels[0], A_[0]) &&
+                              prepared_bodies_ == bodies;
+    prepared_ = false;
+    const double lambda_finest = finest_ready ? lambda_finest_ : 0.0;
     A_ = levels, P_ = interpolation, degree_ = degree;
     const size_t L = A_.size();
-    finest_ = BlockRows();
-    if (bodies > 0 && L > 0) finest_.build(A_[0].rows, A_[0].outer, A_[0].inner, A_[0].value, bodies);
+    if (!finest_ready) {
+      finest_ = BlockRows();
+      if (bodies > 0 && L > 0) finest_.build(A_[0].rows, A_[0].outer, A_[0].inner, A_[0].value, bodies);
+    }
 
     Pt_.assign(L > 0 ? L - 1 : 0, RowMatrix());
     for (size_t l = 0; l + 1 < L; ++l) Pt_[l] = RowMatrix(P_[l].map().transpose());
     inv_diag_.resize(L), lo_.resize(L), hi_.resize(L), b_.resize(L), x_.resize(L), r_.resize(L), d_.resize(L);
     for (size_t l = 0; l < L; ++l) {
       const CsrView& a = A_[l];
-      inv_diag_[l].resize(a.rows);
-#pragma omp parallel for schedule(static)
-      for (int i = 0; i < a.rows; ++i) {
-        double dii = 0;
-        for (int k = a.outer[i]; k < a.outer[i + 1]; ++k)
-          if (a.inner[k] == i) dii = a.value[k];
-        inv_diag_[l][i] = dii > 0 ? 1.0 / dii : 0.0;
-      }
+      if (l > 0 || !finest_ready) inverse_diagonal(l);
       b_[l].setZero(a.rows), x_[l].setZero(a.rows), r_[l].setZero(a.rows), d_[l].setZero(a.rows);
       if (l + 1 < L) {
-        const double lambda = largest_eigenvalue(l);
+        const double lambda = l == 0 && finest_ready ? lambda_finest : largest_eigenvalue(l);
         hi_[l] = 1.1 * lambda, lo_[l] = fraction * hi_[l];
       }
     }
     const CsrView& c = A_.back();
     Eigen::MatrixXd dense = Eigen::MatrixXd(RowMatrix(c.map()));
     coarse_.compute(dense);
+  }
+
+  // The part of setup that needs only the finest level's matrix: its blocks, its inverse diagonal and the largest
+  // eigenvalue of D^-1 A there (most of a set-up of ours), so that it can run while the coarser levels are being
+  // made (AmgPreconditioner runs it on one thread beside hypre's set-up, which runs on one core). A setup with
+  // the same finest matrix (the same arrays) and bodies then keeps it: the same numbers as doing it there.
+  void setup_finest(const CsrView& finest, int bodies) {
+    A_.assign(1, finest);
+    finest_ = BlockRows();
+    if (bodies > 0) finest_.build(finest.rows, finest.outer, finest.inner, finest.value, bodies);
+    inv_diag_.resize(1);
+    inverse_diagonal(0);
+    lambda_finest_ = largest_eigenvalue(0);
+    prepared_ = true, prepared_bodies_ = bodies;
   }
 
   // z = the V-cycle applied to r (from zero: a fixed symmetric linear operator).
@@ -85,6 +99,20 @@ class ChebyshevVCycle {
     cycle(l + 1);
     x_[l].noalias() += P_[l].map() * x_[l + 1];
     smooth(l, false);
+  }
+  static bool same_matrix(const CsrView& a, const CsrView& b) {
+    return a.rows == b.rows && a.nnz == b.nnz && a.outer == b.outer && a.inner == b.inner && a.value == b.value;
+  }
+  void inverse_diagonal(size_t l) {
+    const CsrView& a = A_[l];
+    inv_diag_[l].resize(a.rows);
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < a.rows; ++i) {
+      double dii = 0;
+      for (int k = a.outer[i]; k < a.outer[i + 1]; ++k)
+        if (a.inner[k] == i) dii = a.value[k];
+      inv_diag_[l][i] = dii > 0 ? 1.0 / dii : 0.0;
+    }
   }
   // Largest eigenvalue of D^-1 A_l by power iterations (a lower bound: hence the caller's margin). Should they
   // give no positive finite number (the start has no part along the image of D^-1 A_l: a level without
@@ -164,6 +192,9 @@ class ChebyshevVCycle {
   Eigen::VectorXd w_;
   Eigen::LDLT<Eigen::MatrixXd> coarse_;
   int degree_ = 2;
+  bool prepared_ = false;  // setup_finest has run for A_[0] (and prepared_bodies_), setup not yet
+  int prepared_bodies_ = 0;
+  double lambda_finest_ = 0;
 };
 
 }  // namespace creepdem

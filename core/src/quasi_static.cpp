@@ -112,6 +112,9 @@ class SerialCholmod {
 }  // namespace
 
 namespace {
+// Vectors from this length on are updated on all the threads (shorter ones: the team's start costs more).
+constexpr Eigen::Index kParallelVectorSize = 100000;
+
 // Preconditioned conjugate gradients on K q = f from the q given, until the residual is below tolerance x |f| or
 // after max_iterations; precondition(r, z) sets z = M^-1 r. Returns the iterations taken and adds them to stats,
 // whose cg_error becomes the final relative residual (and *start_residual, when given, |f - K q| at the start).
@@ -130,11 +133,15 @@ int conjugate_gradients(const Matrix& K, const Eigen::VectorXd& f, Eigen::Vector
   for (; it < max_iterations && r.norm() > tolerance * fnorm; ++it) {
     Ap.noalias() = K * p;
     const double alpha = rz / p.dot(Ap);
-    q += alpha * p;
-    r -= alpha * Ap;
+    // The updates element by element on all the threads (each element's own arithmetic: Eigen's numbers); the
+    // dot products and norms stay Eigen's, whose order of additions is its own.
+    const Eigen::Index n = q.size();
+#pragma omp parallel for schedule(static) if (n >= kParallelVectorSize)
+    for (Eigen::Index i = 0; i < n; ++i) q[i] += alpha * p[i], r[i] -= alpha * Ap[i];
     precondition(r, z);
-    const double rz_next = r.dot(z);
-    p = z + (rz_next / rz) * p;
+    const double rz_next = r.dot(z), beta = rz_next / rz;
+#pragma omp parallel for schedule(static) if (n >= kParallelVectorSize)
+    for (Eigen::Index i = 0; i < n; ++i) p[i] = z[i] + beta * p[i];
     rz = rz_next;
   }
   stats.cg_iterations += it;
