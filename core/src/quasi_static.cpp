@@ -193,7 +193,7 @@ void QuasiStaticSolver::solve_multigrid(const Eigen::SparseMatrix<double>& K, co
   if (!mg.cycle || !mg.cycle->ready() || mg.cycle->rows() != K.rows()) setup(), fresh = true;
   else if (!(refreshing && refresh()) && own_hierarchy) setup(), fresh = true;
   // K is symmetric: its arrays read as rows are the same matrix, and Eigen spreads a row-major product over
-  // the threads (the V-cycle itself runs on one: Debian's hypre is built without OpenMP).
+  // the threads (as our V-cycle spreads its own products: chebyshev_vcycle.hpp).
   const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> K_rows(
       K.rows(), K.cols(), K.nonZeros(), K.outerIndexPtr(), K.innerIndexPtr(), K.valuePtr());
   // First guess: a main solve starts from the multiple of the last main solve's answer nearest this one's in K's
