@@ -83,7 +83,10 @@ void between_steps_pass(Particles& P, double h, double dt, double alpha, const B
   }
 }
 
-void set_bounds(PeriodicBox& box, const BoxRemap& r) {
+// What the box's deformation does besides moving the particles: the clumps' centres move with it, and the box
+// takes its new bounds.
+void remap_clumps_and_box(std::vector<Clump>& clumps, PeriodicBox& box, const BoxRemap& r) {
+  for (auto& c : clumps) r.apply(c.pos);
   for (int d = 0; d < 3; ++d)
     if (r.axis[d]) box.lo[d] = r.new_lo[d], box.hi[d] = r.new_hi[d];
 }
@@ -106,8 +109,7 @@ void World::deform_box() {
   const size_t n = pos.size();
 #pragma omp parallel for schedule(static) num_threads(step_threads())
   for (size_t p = 0; p < n; ++p) r.apply(pos[p]);
-  for (auto& c : clumps) r.apply(c.pos);
-  set_bounds(box, r);
+  remap_clumps_and_box(clumps, box, r);
 }
 
 int World::step_threads() const {
@@ -201,8 +203,7 @@ void World::integrate_between_steps() {
   // sync after the second half is left out: nothing reads them before the first half's sync overwrites them.
   second_half_of_bodies();
   update_walls();
-  for (auto& c : clumps) remap.apply(c.pos);
-  set_bounds(box, remap);
+  remap_clumps_and_box(clumps, box, remap);
   ++step_count;
   first_half_of_bodies();
 }
