@@ -41,13 +41,9 @@ class ChebyshevVCycle {
     const bool finest_ready = prepared_ && !levels.empty() && same_matrix(levels[0], A_[0]) &&
                               prepared_bodies_ == bodies;
     prepared_ = false;
-    const double lambda_finest = finest_ready ? lambda_finest_ : 0.0;
     A_ = levels, P_ = interpolation, degree_ = degree;
     const size_t L = A_.size();
-    if (!finest_ready) {
-      finest_ = BlockRows();
-      if (bodies > 0 && L > 0) finest_.build(A_[0].rows, A_[0].outer, A_[0].inner, A_[0].value, bodies);
-    }
+    if (!finest_ready) build_finest(L > 0 ? bodies : 0);
 
     Pt_.assign(L > 0 ? L - 1 : 0, RowMatrix());
     for (size_t l = 0; l + 1 < L; ++l) Pt_[l] = RowMatrix(P_[l].map().transpose());
@@ -57,7 +53,7 @@ class ChebyshevVCycle {
       if (l > 0 || !finest_ready) inverse_diagonal(l);
       b_[l].setZero(a.rows), x_[l].setZero(a.rows), r_[l].setZero(a.rows), d_[l].setZero(a.rows);
       if (l + 1 < L) {
-        const double lambda = l == 0 && finest_ready ? lambda_finest : largest_eigenvalue(l);
+        const double lambda = l == 0 && finest_ready ? lambda_finest_ : largest_eigenvalue(l);
         hi_[l] = 1.1 * lambda, lo_[l] = fraction * hi_[l];
       }
     }
@@ -72,8 +68,7 @@ class ChebyshevVCycle {
   // the same finest matrix (the same arrays) and bodies then keeps it: the same numbers as doing it there.
   void setup_finest(const CsrView& finest, int bodies) {
     A_.assign(1, finest);
-    finest_ = BlockRows();
-    if (bodies > 0) finest_.build(finest.rows, finest.outer, finest.inner, finest.value, bodies);
+    build_finest(bodies);
     inv_diag_.resize(1);
     inverse_diagonal(0);
     lambda_finest_ = largest_eigenvalue(0);
@@ -99,6 +94,11 @@ class ChebyshevVCycle {
     cycle(l + 1);
     x_[l].noalias() += P_[l].map() * x_[l + 1];
     smooth(l, false);
+  }
+  // The finest level A_[0] in 6 x 6 blocks when it is made of bodies (bodies > 0), else no blocks.
+  void build_finest(int bodies) {
+    finest_ = BlockRows();
+    if (bodies > 0) finest_.build(A_[0].rows, A_[0].outer, A_[0].inner, A_[0].value, bodies);
   }
   static bool same_matrix(const CsrView& a, const CsrView& b) {
     return a.rows == b.rows && a.nnz == b.nnz && a.outer == b.outer && a.inner == b.inner && a.value == b.value;
