@@ -24,6 +24,14 @@ inline Vec3 damped(const Vec3& f, const Vec3& v, double alpha) {
   return out;
 }
 
+// A half kick: the velocity (or spin) v after half a step h of the force (or torque) f on a mass (or inertia) m,
+// given as h / m, with the local damping alpha. Every integration pass kicks with this one expression, so step()'s
+// passes and advance()'s fused one give the same bits. Damping = false: alpha is known to be 0 (no test).
+template <bool Damping = true>
+inline Vec3 half_kicked(const Vec3& v, const Vec3& f, double h_over_m, double alpha) {
+  return v + h_over_m * (Damping ? damped(f, v, alpha) : f);
+}
+
 // The end of a step's box deformation: along each deforming axis, the new length and bounds and the old
 // bounds that fractional coordinates are taken in (the same expressions wherever it is applied).
 struct BoxRemap {
@@ -55,7 +63,6 @@ BoxRemap remap_at(const BoxDeformation& D, const PeriodicBox& box, double time) 
 // next step's first half kick and drift, the same operations in the same order as step()'s passes.
 template <bool Damping, bool Rotation, bool Remap>
 void between_steps_pass(Particles& P, double h, double dt, double alpha, const BoxRemap& remap, int threads) {
-  const auto kick = [alpha](const Vec3& f, const Vec3& v) { return Damping ? damped(f, v, alpha) : f; };
   const size_t n = P.size();
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (size_t p = 0; p < n; ++p) {
@@ -68,16 +75,16 @@ void between_steps_pass(Particles& P, double h, double dt, double alpha, const B
     const double hm = h / P.mass[p];
     const Vec3 f = P.force[p];
     Vec3 v = P.vel[p];
-    v += hm * kick(f, v);  // this step's second half kick
-    v += hm * kick(f, v);  // the next step's first half kick, with the same force
+    v = half_kicked<Damping>(v, f, hm, alpha);  // this step's second half kick
+    v = half_kicked<Damping>(v, f, hm, alpha);  // the next step's first half kick, with the same force
     P.vel[p] = v;
     P.pos[p] = x + dt * v;
     if constexpr (Rotation) {
       const double hi = h / P.inertia[p];
       const Vec3 t = P.torque[p];
       Vec3 w = P.omega[p];
-      w += hi * kick(t, w);
-      w += hi * kick(t, w);
+      w = half_kicked<Damping>(w, t, hi, alpha);
+      w = half_kicked<Damping>(w, t, hi, alpha);
       P.omega[p] = w;
     }
   }
@@ -123,7 +130,7 @@ int World::step_threads() const {
 void World::first_half_of_bodies() {
   const double h = 0.5 * settings.dt, dt = settings.dt, alpha = settings.local_damping;
   for (auto& c : clumps) {
-    c.vel += (h / c.mass) * damped(c.force, c.vel, alpha);
+    c.vel = half_kicked(c.vel, c.force, h / c.mass, alpha);
     c.pos += dt * c.vel;
   }
   integrate_clump_rotations(h, true);
@@ -135,7 +142,7 @@ void World::first_half_of_bodies() {
 // The second half kick of the clumps.
 void World::second_half_of_bodies() {
   const double h = 0.5 * settings.dt, alpha = settings.local_damping;
-  for (auto& c : clumps) c.vel += (h / c.mass) * damped(c.force, c.vel, alpha);
+  for (auto& c : clumps) c.vel = half_kicked(c.vel, c.force, h / c.mass, alpha);
   integrate_clump_rotations(h, false);
 }
 
@@ -146,9 +153,9 @@ void World::integrate_first_half() {
 #pragma omp parallel for schedule(static) num_threads(step_threads())
   for (size_t p = 0; p < n; ++p) {
     if (P.fixed[p] || P.clump[p] >= 0) continue;
-    P.vel[p] += (h / P.mass[p]) * damped(P.force[p], P.vel[p], alpha);
+    P.vel[p] = half_kicked(P.vel[p], P.force[p], h / P.mass[p], alpha);
     P.pos[p] += dt * P.vel[p];
-    if (settings.rotation) P.omega[p] += (h / P.inertia[p]) * damped(P.torque[p], P.omega[p], alpha);
+    if (settings.rotation) P.omega[p] = half_kicked(P.omega[p], P.torque[p], h / P.inertia[p], alpha);
   }
   first_half_of_bodies();
 }
@@ -160,8 +167,8 @@ void World::integrate_second_half() {
 #pragma omp parallel for schedule(static) num_threads(step_threads())
   for (size_t p = 0; p < n; ++p) {
     if (P.fixed[p] || P.clump[p] >= 0) continue;
-    P.vel[p] += (h / P.mass[p]) * damped(P.force[p], P.vel[p], alpha);
-    if (settings.rotation) P.omega[p] += (h / P.inertia[p]) * damped(P.torque[p], P.omega[p], alpha);
+    P.vel[p] = half_kicked(P.vel[p], P.force[p], h / P.mass[p], alpha);
+    if (settings.rotation) P.omega[p] = half_kicked(P.omega[p], P.torque[p], h / P.inertia[p], alpha);
   }
   second_half_of_bodies();
   sync_clump_members();
