@@ -28,9 +28,6 @@ inline nlohmann::json results_without_timings(const std::filesystem::path& run_d
   return r;
 }
 
-// A small real specimen (10 mm cube, 2.5 mm mortar spheres; about 100 particles) from the first four stages of
-// every study, for tests of what the runner does with a whole pipeline (resume, specimen cache): append the
-// loading and postprocess stages.
 // How many stages of a run came from the specimen cache (its summary marks them).
 inline size_t stages_from_cache(const std::filesystem::path& run_dir) {
   size_t n = 0;
@@ -39,6 +36,9 @@ inline size_t stages_from_cache(const std::filesystem::path& run_dir) {
   return n;
 }
 
+// A small real specimen (10 mm cube, 2.5 mm mortar spheres; about 100 particles) from the first four stages of
+// every study, for tests of what the runner does with a whole pipeline (resume, specimen cache, a prepared
+// specimen): append the loading and postprocess stages.
 inline const char* kSmallSpecimenStages = R"(stages:
   - plugin: gradation
     params: {sieves: "2.36:100,1.18:99,0.075:16.9", lx: 10 mm, ly: 10 mm, lz: 10 mm, mortar_diameter: 2.5 mm}

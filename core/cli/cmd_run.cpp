@@ -16,7 +16,7 @@ namespace creepdem::cli {
 
 namespace {
 struct RunArgs {
-  std::string pipeline, out, fidelity, specimen_cache;
+  std::string pipeline, out, fidelity, specimen_cache, specimen, save_specimen;
   std::vector<std::string> sets;
   int threads = 0, jobs = 1, sweep_member = -1;
   int64_t seed = -1;
@@ -67,6 +67,14 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
                   "studies shares its own, OUT/specimen_cache, removed when it finishes)");
   sub->add_flag("--no-specimen-cache", a->no_specimen_cache,
                 "build every run's specimen afresh, even where a sweep's members share their preparation");
+  sub->add_option("--specimen", a->specimen,
+                  "start from a prepared specimen FILE written by --save-specimen (its preparation's settings and "
+                  "stages must be this run's; it may come from another build): the stages before the loading are "
+                  "not run")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--save-specimen", a->save_specimen,
+                  "write the prepared specimen (the state after the stages before the loading) to FILE, for "
+                  "--specimen");
   sub->add_option("--jobs", a->jobs,
                   "sweep members run this many at a time, each in a process of its own with --threads / jobs "
                   "threads (default 1: one after the other with all threads); the results do not depend on it")
@@ -85,6 +93,8 @@ std::function<int()> add_run_command(CLI::App& app, const Common& common) {
     opt.checkpoint_interval = a->checkpoint_interval;
     opt.specimen_cache = a->specimen_cache;
     opt.share_specimens = !a->no_specimen_cache;
+    opt.specimen = a->specimen;
+    opt.save_specimen = a->save_specimen;
     opt.jobs = a->jobs;
     opt.sweep_member = a->sweep_member;
     if (a->jobs > 1) {  // the workers: this executable, finding the same plugins

@@ -267,6 +267,23 @@ void write_checkpoint(const fs::path& file, const StageHost& host_const, const C
   if (ec) throw Error(fmt::format("{}: cannot rename the checkpoint into place: {}", file.string(), ec.message()));
 }
 
+std::string checkpoint_pipeline(const fs::path& file) {
+  if (!fs::is_regular_file(file)) throw Error(fmt::format("{}: no such file", file.string()));
+  std::string pipeline;
+  H5E_BEGIN_TRY {
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) throw Error(fmt::format("{}: cannot open the checkpoint (not an HDF5 file?)", file.string()));
+    pipeline = get_attribute(f, "pipeline");
+    H5Fclose(f);
+  }
+  H5E_END_TRY;
+  if (pipeline.empty())
+    throw Error(fmt::format("{}: an HDF5 file without a checkpoint's 'pipeline' record (not a creepdem checkpoint or "
+                            "specimen)",
+                            file.string()));
+  return pipeline;
+}
+
 CheckpointMeta read_checkpoint(const fs::path& file, StageHost& host, const std::string& expected_pipeline) {
   CheckpointMeta meta;
   std::vector<char> state, run;

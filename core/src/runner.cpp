@@ -17,6 +17,7 @@
 #include <csignal>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 #include <sys/utsname.h>
 
 #include "creepdem_git_commit.hpp"  // CREEPDEM_GIT_COMMIT, written at build time (cmake/git_commit.cmake)
@@ -62,7 +63,7 @@ struct ProgressLine {
 };
 
 std::string summary_json(const Pipeline& p, const StageHost& host, const std::vector<std::pair<std::string, double>>& stage_times,
-                         const std::vector<bool>& from_cache, double wall_s, int threads) {
+                         const std::vector<bool>& from_cache, const fs::path& specimen, double wall_s, int threads) {
   std::string s = "{\n";
   s += fmt::format("  \"pipeline\": {},\n  \"source\": {},\n  \"seed\": {},\n  \"temperature_c\": {},\n  \"fidelity\": {},\n",
                    json::escape(p.name), json::escape(p.file.string()), p.seed, json::number(p.temperature_c),
@@ -80,7 +81,10 @@ std::string summary_json(const Pipeline& p, const StageHost& host, const std::ve
                      json::escape(p.stages[k].name), json::escape(p.stages[k].plugin),
                      json::escape(p.stages[k].loaded->info().version),
                      json::number(k < stage_times.size() ? stage_times[k].second : 0),
-                     k < from_cache.size() && from_cache[k] ? ", \"from_specimen_cache\": true" : "");
+                     k < from_cache.size() && from_cache[k]
+                         ? (specimen.empty() ? std::string(", \"from_specimen_cache\": true")
+                                             : ", \"from_specimen\": " + json::escape(specimen.string()))
+                         : std::string());
   s += "\n  ],\n";
   s += fmt::format("  \"specimen\": {{\"particles\": {}, \"clumps\": {}, \"contacts\": {}, \"mass_scale\": {}}},\n",
                    host.world.particles.size(), host.world.clumps.size(), host.world.active_contacts(),
@@ -122,6 +126,50 @@ size_t shareable_stages(const Pipeline& p) {
   size_t n = 0;
   while (n + 1 < p.stages.size() && p.stages[n].plugin != "loading") ++n;
   return n;
+}
+
+// The specimen key's line that names the build, which a prepared specimen given by the user may differ in.
+constexpr std::string_view kCommitLine = "creepdem_commit: ";
+std::string without_commit(const std::string& key) {
+  const size_t at = key.rfind(kCommitLine);
+  return at == std::string::npos ? key : key.substr(0, at);
+}
+
+// The first line in which two keys differ, quoted from both, for an error message.
+std::string first_difference(const std::string& theirs, const std::string& ours) {
+  std::istringstream a(theirs), b(ours);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool more_a = bool(std::getline(a, la)), more_b = bool(std::getline(b, lb));
+    if (!more_a && !more_b) return "no difference found";
+    if (!more_a || !more_b || la != lb)
+      return fmt::format("line {} of their record is '{}', this run's '{}'", line, more_a ? la : "(end)",
+                         more_b ? lb : "(end)");
+  }
+}
+
+// Restores the prepared specimen `file` (--specimen) into `host`: the number of stages it stands for. Its record
+// of the settings and stages must be this run's for some prefix of the stages before the loading.
+size_t take_prepared_specimen(const fs::path& file, const Pipeline& p, StageHost& host,
+                              std::vector<std::pair<std::string, double>>& stage_times, std::string& prepared_by) {
+  const std::string key = checkpoint_pipeline(file);
+  const size_t shareable = shareable_stages(p);
+  if (shareable == 0)
+    throw Error(fmt::format("--specimen {}: pipeline {} has no stages before its loading for a specimen to stand for",
+                            file.string(), p.file.string()));
+  for (size_t k = shareable; k-- > 0;) {
+    if (without_commit(key) != stage_prefix_key(p, k)) continue;
+    const CheckpointMeta m = read_checkpoint(file, host, key);
+    stage_times = m.stage_times;
+    const size_t at = key.rfind(kCommitLine);
+    prepared_by = at == std::string::npos ? "unknown" : key.substr(at + kCommitLine.size());
+    while (!prepared_by.empty() && prepared_by.back() == '\n') prepared_by.pop_back();
+    return m.stages_done;
+  }
+  throw Error(fmt::format("--specimen {}: prepared with other settings or stages than this run of {} ({}); prepare "
+                          "one with this pipeline and --save-specimen",
+                          file.string(), p.file.string(),
+                          first_difference(without_commit(key), stage_prefix_key(p, shareable - 1))));
 }
 
 SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const fs::path& out, const RunOptions& opt) {
@@ -174,6 +222,17 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
   if (sharing)
     for (size_t k = 0; k < shareable_stages(p); ++k) keys.push_back(specimen_key(p, k));
   std::vector<bool> from_cache(p.stages.size(), false);
+  if (!opt.specimen.empty() && first_stage == 0) {
+    std::string prepared_by;
+    first_stage = take_prepared_specimen(opt.specimen, p, host, stage_times, prepared_by);
+    std::fill(from_cache.begin(), from_cache.begin() + long(first_stage), true);
+    std::string names;
+    for (size_t j = 0; j < first_stage; ++j) names += (j ? ", " : "") + p.stages[j].name;
+    log(fmt::format("stages {} taken from the prepared specimen {} (built by creepdem {}{}); their wall times below "
+                    "are that run's",
+                    names, opt.specimen.string(), prepared_by,
+                    prepared_by == build_commit() ? "" : fmt::format(", this is {}", build_commit())));
+  }
   if (sharing && first_stage == 0) {
     for (size_t k = keys.size(); k-- > 0;) {
       const std::string& key = keys[k];
@@ -206,6 +265,23 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
     write_checkpoint(checkpoint, host, CheckpointMeta{current_stage, resolved, log_text, stage_times});
     last_checkpoint = Clock::now();
   };
+  // --save-specimen: the state once the stages before the loading are done, with their record (specimen_key).
+  const size_t prepared = shareable_stages(p);
+  const auto save_specimen = [&] {
+    if (opt.save_specimen.empty() || prepared == 0) return;
+    write_checkpoint(opt.save_specimen, host, CheckpointMeta{prepared, specimen_key(p, prepared - 1), "", stage_times});
+    log(fmt::format("prepared specimen written to {}", opt.save_specimen.string()));
+  };
+  if (!opt.save_specimen.empty() && prepared == 0)
+    throw Error(fmt::format("--save-specimen: pipeline {} has no stages before its loading to save",
+                            p.file.string()));
+  if (!opt.save_specimen.empty()) {  // found out now, not after the preparation's minutes
+    const fs::path dir = opt.save_specimen.parent_path();
+    if (!dir.empty() && !fs::is_directory(dir))
+      throw Error(fmt::format("--save-specimen {}: no folder {} to write it in", opt.save_specimen.string(),
+                              dir.string()));
+  }
+  if (first_stage == prepared) save_specimen();
   for (size_t k = first_stage; k < p.stages.size(); ++k) {
     current_stage = k;
     const auto& st = p.stages[k];
@@ -232,6 +308,7 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
       write_checkpoint(checkpoint, host, CheckpointMeta{k + 1, resolved, log_text, stage_times});
       last_checkpoint = Clock::now();
     }
+    if (k + 1 == prepared) save_specimen();
     if (k < keys.size()) {
       const fs::path file = specimen_file(opt.specimen_cache, keys[k]);
       if (!fs::exists(file)) {
@@ -271,7 +348,7 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
   }
   SingleResult result;
   result.curves = host.curves;
-  result.summary = summary_json(p, host, stage_times, from_cache, wall, threads);
+  result.summary = summary_json(p, host, stage_times, from_cache, opt.specimen, wall, threads);
   write_text_atomic((out / "curves.csv").string(), curves_csv(host.curves));
   write_text_atomic((out / "summary.json").string(), result.summary);
   write_text_atomic((out / "resolved.yaml").string(), resolved);
@@ -386,6 +463,12 @@ RunSummary run_pipeline_file(const fs::path& file, const PluginRegistry& registr
   // A job of several runs (a list of studies, a sweep, the discrepancy loop's DEM runs) shares its prepared
   // specimens through a cache of its own, removed once it succeeds.
   const bool several_runs = !p.studies.empty() || !p.sweep.empty() || p.discrepancy.present;
+  if (several_runs && (!options.specimen.empty() || !options.save_specimen.empty()))
+    throw Error(fmt::format("{}: {} serves a single run, and this pipeline runs several ({}); its runs share their "
+                            "preparation through a specimen cache (--specimen-cache)",
+                            file.string(), options.specimen.empty() ? "--save-specimen" : "--specimen",
+                            !p.studies.empty() ? "a list of studies"
+                                               : (!p.sweep.empty() ? "a sweep" : "the discrepancy loop")));
   if (options.share_specimens && options.specimen_cache.empty() && several_runs) {
     RunOptions with_cache = options;
     with_cache.specimen_cache = rs.out_dir / "specimen_cache";

@@ -99,6 +99,9 @@ std::string study_provenance(const Study& st) {
       // Prepared once for several runs of the job (RunOptions::specimen_cache): the time is the builder's.
       if (s.contains("from_specimen_cache") && s["from_specimen_cache"].is_boolean() && s["from_specimen_cache"].get<bool>())
         wall += ", specimen cache: built by an earlier run of the job";
+      // Taken from a prepared specimen file (--specimen): the time is that of the run that prepared it.
+      if (s.contains("from_specimen") && s["from_specimen"].is_string())
+        wall += ", prepared specimen " + esc(s["from_specimen"].get<std::string>()) + ": built by the run that wrote it";
       h += fmt::format("<tr><td class=\"num\">{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"num\">{}</td></tr>\n", ++k,
                        esc(get_text(s, {"name"})), esc(get_text(s, {"plugin"})), esc(version), wall);
     }

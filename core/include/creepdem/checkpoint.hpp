@@ -26,6 +26,10 @@ struct CheckpointMeta {
 
 void write_checkpoint(const std::filesystem::path& file, const StageHost& host, const CheckpointMeta& meta);
 
+// The resolved pipeline (or specimen key) `file` was written for, without restoring anything. Throws Error
+// naming the file when it is not a checkpoint or has no such record.
+std::string checkpoint_pipeline(const std::filesystem::path& file);
+
 // Restores `host` (built for the same pipeline) from `file`. Throws Error when the file is unreadable,
 // of another format version, or of another pipeline than `expected_pipeline`.
 CheckpointMeta read_checkpoint(const std::filesystem::path& file, StageHost& host, const std::string& expected_pipeline);
