@@ -77,10 +77,16 @@ BOOST_AUTO_TEST_CASE(dynamic_integrator_starts_on_the_clumped_specimen) {
 }
 
 namespace {
-// The quasi-static ramp of the quick specimen (30 s of hold, one thread) with `settings`: its curve.
+// The quick specimen of seed 1 as one build packed it, kept in tests/data (scripts/make_test_specimen.sh): the
+// ramp checks below run on it, not on the packing of the build under test. How the unseated specimen springs back
+// in the ramp's first second depends on its realisation (bench/README.md, "ramp_refine"), and a change to the
+// force loop's arithmetic at round-off packs another realisation; on this one the ramp converges in the step.
+const std::string kRampSpecimen = "--specimen " CREEPDEM_SOURCE_DIR "/tests/data/creep_validation_quick_seed1.h5 ";
+
+// The quasi-static ramp of the kept quick specimen (30 s of hold, one thread) with `settings`: its curve.
 creepdem::Curve quasi_static_ramp(const std::string& name, const std::string& settings) {
   const fs::path out = run_quick("creep_validation_ramp_" + name,
-                                 "--no-report --threads 1 --set stages.loading.duration=30s " + settings);
+                                 kRampSpecimen + "--no-report --threads 1 --set stages.loading.duration=30s " + settings);
   return creepdem::find_curve(creepdem::read_curves(out / "curves.csv"), "simulated", "curves.csv");
 }
 
@@ -110,7 +116,8 @@ BOOST_AUTO_TEST_CASE(refined_first_ramp_step_gives_the_ramp_of_ten_times_finer_s
   const auto fine = quasi_static_ramp("fine", "--set stages.loading.ramp_steps=200");
   // The reference must have an answer to give: on some realisations of the specimen the springback picks its
   // equilibrium by the step and no step count converges (bench/README.md, "ramp_refine"); there the check cannot
-  // be made, and says so instead of blaming the default steps.
+  // be made, and says so instead of blaming the default steps (on the kept specimen it converges: 200 steps
+  // within 0.13% of 400).
   const auto finer = quasi_static_ramp("finer", "--set stages.loading.ramp_steps=400");
   const double reference_spread = worst_in_ramp(finer, fine, 1.5);
   BOOST_TEST_MESSAGE("ramp of 200 steps against 400 from 1.5 s: " << reference_spread);
@@ -131,7 +138,7 @@ BOOST_AUTO_TEST_CASE(a_halving_that_leaves_the_force_as_it_was_is_not_repeated) 
   // on its 0.27 N platen load after its corrections, and so does every half of it (measured down to 2^-6 of it):
   // a residual of the springback that no shorter step removes. The solver keeps such a half
   // (QuasiStaticOptions::futile_halving_ratio) instead of halving down to max_halvings: 1 halving here, 6 before.
-  const fs::path out = run_quick("creep_validation_ramp_refine4", "--no-report --threads 1 --set "
+  const fs::path out = run_quick("creep_validation_ramp_refine4", kRampSpecimen + "--no-report --threads 1 --set "
                                  "stages.loading.duration=30s --set stages.loading.ramp_refine=4");
   const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
   const auto& r = summary.contains("results") ? summary["results"] : summary;
