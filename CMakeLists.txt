@@ -29,7 +29,11 @@ add_library(creepdem_warnings INTERFACE)
 # -Wno-restrict: GCC 12 reports a false positive inside std::string at -O3 (GCC bug 105329).
 target_compile_options(creepdem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-parameter -Wno-restrict)
 if(CREEPDEM_NATIVE)
-  target_compile_options(creepdem_warnings INTERFACE -march=native)
+  # -ffp-contract=off: with FMA available GCC fuses a * b + c wherever it likes, and one expression inlined in two
+  # places can then round differently in each, which breaks what the engine promises to the bit (a restored
+  # checkpoint or cached specimen continuing as the run that wrote it, advance(n) as n steps). The default
+  # build's kernel clones (core/src/forces.cpp) keep their fused instructions: one expression, one clone.
+  target_compile_options(creepdem_warnings INTERFACE -march=native -ffp-contract=off)
 endif()
 
 # Header-only plugin SDK: the C ABI and the C++ helper. Plugins need nothing else.
