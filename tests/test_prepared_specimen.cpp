@@ -1,7 +1,8 @@
 // A prepared specimen kept in a file (--save-specimen) and a run started from it (--specimen): the run skips the
 // stages the file stands for and gives the results of the run that prepared it; the file's record of its
 // preparation must be this run's, except for the build that made it (a specimen kept fixed while the code
-// changes); and every misuse is refused with an error naming the file and what is wrong.
+// changes); a sweep's members take it alike; and every misuse is refused with an error naming the file and what
+// is wrong.
 #define BOOST_TEST_MODULE prepared_specimen
 #include <boost/test/unit_test.hpp>
 #include <hdf5.h>
@@ -135,13 +136,39 @@ BOOST_AUTO_TEST_CASE(misuse_is_refused_with_the_reason) {
 
   BOOST_TEST(run("p.yaml", kDir / "no_folder", "--save-specimen " + (kDir / "nowhere" / "s.h5").string()) != 0);
   BOOST_TEST(console(kDir / "no_folder").find("no folder") != std::string::npos);
-  BOOST_TEST((slurp(kDir / "no_folder" / "log.txt").find("stage mortar_fill (") == std::string::npos));  // refused first
+  // refused before the preparation runs
+  BOOST_TEST((slurp(kDir / "no_folder" / "log.txt").find("stage mortar_fill (") == std::string::npos));
 
   BOOST_TEST(run("sweep.yaml", kDir / "sweep_save", "--save-specimen " + (kDir / "s.h5").string()) != 0);
   BOOST_TEST(console(kDir / "sweep_save").find("--save-specimen serves a single run") != std::string::npos);
   BOOST_TEST(!fs::exists(kDir / "s.h5"));
-  BOOST_TEST(run("sweep.yaml", kDir / "sweep_from", "--specimen " + specimen.string()) != 0);
-  BOOST_TEST(console(kDir / "sweep_from").find("--specimen serves a single run") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(a_sweep_takes_the_specimen_in_every_member) {
+  // A sweep over the load from one prepared specimen, one member after the other and two at a time (worker
+  // processes): each member takes its preparation from the file, and the curves are those of the sweep that
+  // prepares its own specimen.
+  const fs::path own = kDir / "sweep_own", serial = kDir / "sweep_serial", parallel = kDir / "sweep_parallel";
+  BOOST_REQUIRE_EQUAL(run("sweep.yaml", own, ""), 0);
+  BOOST_REQUIRE_EQUAL(run("sweep.yaml", serial, "--specimen " + specimen.string()), 0);
+  BOOST_REQUIRE_EQUAL(run("sweep.yaml", parallel, "--specimen " + specimen.string() + " --jobs 2"), 0);
+  for (const fs::path& out : {serial, parallel}) {
+    BOOST_TEST_CONTEXT(out.filename().string()) {
+      BOOST_TEST(slurp(out / "curves.csv") == slurp(own / "curves.csv"));
+      size_t members = 0;
+      for (const auto& e : fs::directory_iterator(out)) {
+        if (!e.is_directory()) continue;
+        BOOST_TEST(stages_from_specimen(e.path()) == 4u);
+        ++members;
+      }
+      BOOST_TEST(members == 2u);
+      BOOST_TEST(!fs::exists(out / "specimen_cache"));
+    }
+  }
+  // A sweep whose members prepare differently: the member of the other seed is refused, naming the line.
+  std::ofstream(kDir / "seeds.yaml") << kPipeline << "sweep:\n  settings.seed: [5, 6]\n";
+  BOOST_TEST(run("seeds.yaml", kDir / "sweep_seeds", "--specimen " + specimen.string()) != 0);
+  BOOST_TEST(console(kDir / "sweep_seeds").find("seed: 6") != std::string::npos);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -282,6 +282,9 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
                               dir.string()));
   }
   if (first_stage == prepared) save_specimen();
+  if (!opt.save_specimen.empty() && first_stage > prepared)
+    log(fmt::format("--save-specimen {}: not written, this run resumed after its preparation",
+                    opt.save_specimen.string()));
   for (size_t k = first_stage; k < p.stages.size(); ++k) {
     current_stage = k;
     const auto& st = p.stages[k];
@@ -377,7 +380,9 @@ MemberProcess member_process(const fs::path& file, const Overrides& overrides, c
     m.argv.push_back(a);
   if (!opt.snapshots) m.argv.push_back("--no-snapshots");
   if (opt.resume) m.argv.push_back("--resume");
-  const bool sharing = opt.share_specimens && !opt.specimen_cache.empty();
+  if (!opt.specimen.empty()) m.argv.push_back("--specimen"), m.argv.push_back(opt.specimen.string());
+  // (With a prepared specimen the members build nothing to share, and none waits for another's.)
+  const bool sharing = opt.share_specimens && !opt.specimen_cache.empty() && opt.specimen.empty();
   if (sharing) m.argv.push_back("--specimen-cache"), m.argv.push_back(opt.specimen_cache.string());
   else m.argv.push_back("--no-specimen-cache");
   for (const auto& [key, value] : overrides) m.argv.push_back("--set"), m.argv.push_back(key + "=" + value);
@@ -463,12 +468,18 @@ RunSummary run_pipeline_file(const fs::path& file, const PluginRegistry& registr
   // A job of several runs (a list of studies, a sweep, the discrepancy loop's DEM runs) shares its prepared
   // specimens through a cache of its own, removed once it succeeds.
   const bool several_runs = !p.studies.empty() || !p.sweep.empty() || p.discrepancy.present;
-  if (several_runs && (!options.specimen.empty() || !options.save_specimen.empty()))
-    throw Error(fmt::format("{}: {} serves a single run, and this pipeline runs several ({}); its runs share their "
-                            "preparation through a specimen cache (--specimen-cache)",
-                            file.string(), options.specimen.empty() ? "--save-specimen" : "--specimen",
+  // A prepared specimen serves a single run or every member of a sweep (which must all prepare it alike: each
+  // member's record is checked); it is written by a single run only.
+  if (several_runs && !options.save_specimen.empty())
+    throw Error(fmt::format("{}: --save-specimen serves a single run, and this pipeline runs several ({}); their "
+                            "preparation is shared through a specimen cache (--specimen-cache)",
+                            file.string(),
                             !p.studies.empty() ? "a list of studies"
                                                : (!p.sweep.empty() ? "a sweep" : "the discrepancy loop")));
+  if ((!p.studies.empty() || p.discrepancy.present) && !options.specimen.empty())
+    throw Error(fmt::format("{}: --specimen serves a single run or the members of a sweep, and this pipeline runs "
+                            "{}, whose runs prepare specimens of their own",
+                            file.string(), !p.studies.empty() ? "a list of studies" : "the discrepancy loop"));
   if (options.share_specimens && options.specimen_cache.empty() && several_runs) {
     RunOptions with_cache = options;
     with_cache.specimen_cache = rs.out_dir / "specimen_cache";

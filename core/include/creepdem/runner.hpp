@@ -24,10 +24,10 @@ struct RunOptions {
   // <out>/specimen_cache and removes it when it finishes; a single run shares nothing.
   std::filesystem::path specimen_cache;
   bool share_specimens = true;  // false: no specimen cache at all (--no-specimen-cache)
-  // A prepared specimen to start from (--specimen, a single run only): the state after the stages before the
-  // loading, as a run with save_specimen wrote it. Those stages are not run; the file's record of them (settings,
-  // stages, parameters) must be this run's, whichever build prepared it (a specimen kept fixed while the code
-  // changes: tests, or many load cases on one specimen). Empty: the stages run (or come from the cache).
+  // A prepared specimen to start from (--specimen: a single run, or each member of a sweep): the state after the stages
+  // before the loading, as a run with save_specimen wrote it. Those stages are not run; the file's record of them
+  // (settings, stages, parameters) must be this run's, whichever build prepared it (a specimen kept fixed while the
+  // code changes: tests, or many load cases on one specimen). Empty: the stages run (or come from the cache).
   std::filesystem::path specimen;
   // Where a single run writes its prepared specimen (--save-specimen), once the stages before the loading are done.
   std::filesystem::path save_specimen;
