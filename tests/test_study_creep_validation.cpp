@@ -85,8 +85,8 @@ const std::string kRampSpecimen = "--specimen " CREEPDEM_SOURCE_DIR "/tests/data
 
 // The quasi-static ramp of the kept quick specimen (30 s of hold, one thread) with `settings`: its curve.
 creepdem::Curve quasi_static_ramp(const std::string& name, const std::string& settings) {
-  const fs::path out = run_quick("creep_validation_ramp_" + name,
-                                 kRampSpecimen + "--no-report --threads 1 --set stages.loading.duration=30s " + settings);
+  const fs::path out = run_quick("creep_validation_ramp_" + name, kRampSpecimen +
+                                 "--no-report --threads 1 --set stages.loading.duration=30s " + settings);
   return creepdem::find_curve(creepdem::read_curves(out / "curves.csv"), "simulated", "curves.csv");
 }
 

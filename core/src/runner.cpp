@@ -128,6 +128,13 @@ size_t shareable_stages(const Pipeline& p) {
   return n;
 }
 
+// The names of the first `n` stages, for the log ("gradation, clumps, ...").
+std::string first_stage_names(const Pipeline& p, size_t n) {
+  std::string names;
+  for (size_t j = 0; j < n; ++j) names += (j ? ", " : "") + p.stages[j].name;
+  return names;
+}
+
 // The specimen key's line that names the build, which a prepared specimen given by the user may differ in.
 constexpr std::string_view kCommitLine = "creepdem_commit: ";
 std::string without_commit(const std::string& key) {
@@ -226,11 +233,9 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
     std::string prepared_by;
     first_stage = take_prepared_specimen(opt.specimen, p, host, stage_times, prepared_by);
     std::fill(from_cache.begin(), from_cache.begin() + long(first_stage), true);
-    std::string names;
-    for (size_t j = 0; j < first_stage; ++j) names += (j ? ", " : "") + p.stages[j].name;
     log(fmt::format("stages {} taken from the prepared specimen {} (built by creepdem {}{}); their wall times below "
                     "are that run's",
-                    names, opt.specimen.string(), prepared_by,
+                    first_stage_names(p, first_stage), opt.specimen.string(), prepared_by,
                     prepared_by == build_commit() ? "" : fmt::format(", this is {}", build_commit())));
   }
   if (sharing && first_stage == 0) {
@@ -248,11 +253,9 @@ SingleResult run_single(const Pipeline& p, const PluginRegistry& registry, const
       first_stage = m.stages_done;
       stage_times = m.stage_times;
       std::fill(from_cache.begin(), from_cache.begin() + long(first_stage), true);
-      std::string names;
-      for (size_t j = 0; j < first_stage; ++j) names += (j ? ", " : "") + p.stages[j].name;
       log(fmt::format("stages {} taken from the specimen cache ({}): built by an earlier run of this job with the "
                       "same seed, settings and stage parameters; their wall times below are that run's",
-                      names, file.string()));
+                      first_stage_names(p, first_stage), file.string()));
       break;
     }
   }
