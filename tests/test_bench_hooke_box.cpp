@@ -79,14 +79,23 @@ BOOST_AUTO_TEST_CASE(same_thread_count_is_bit_identical) {
   BOOST_TEST(c.last.kinetic_energy == a.last.kinetic_energy, tt::tolerance(1e-6));
 }
 
-BOOST_AUTO_TEST_CASE(batched_law_call_gives_the_per_contact_calls_forces) {
-  // The law's batched call (ABI 1.1) and one call per contact (a plugin of ABI 1.0): the same arithmetic in
-  // the same order, so the same bits after 20 steps of every contact of the box.
-  HookeBoxOptions single = options(20, 1);
-  single.batched_law = false;
-  const HookeBoxResult a = run_hooke_box(options(20, 1)), b = run_hooke_box(single);
-  BOOST_TEST(a.last.contacts > 60000u);
-  BOOST_TEST(same_bits(a.last.pressure, b.last.pressure));
-  BOOST_TEST(same_bits(a.last.kinetic_energy, b.last.kinetic_energy));
-  BOOST_TEST(a.last.contacts == b.last.contacts);
+BOOST_AUTO_TEST_CASE(law_calls_on_blocks_give_the_per_contact_calls_forces) {
+  // The law's batched call on input structs (ABI 1.1) and one call per contact (a plugin of ABI 1.0): the same
+  // arithmetic in the same order, so the same bits after 20 steps of every contact of the box. The call on arrays
+  // (ABI 1.2, the default: the force loop's lanes path, whose relative motion is vectorised and may round its fused
+  // multiply-adds differently) to round-off; on one thread and on two.
+  for (int threads : {1, 2}) {
+    HookeBoxOptions batched = options(20, threads), single = options(20, threads);
+    batched.lanes_law = false;
+    single.batched_law = false;
+    const HookeBoxResult a = run_hooke_box(options(20, threads)), b = run_hooke_box(batched),
+                         c = run_hooke_box(single);
+    BOOST_TEST(b.last.contacts > 60000u);
+    BOOST_TEST(same_bits(b.last.pressure, c.last.pressure));
+    BOOST_TEST(same_bits(b.last.kinetic_energy, c.last.kinetic_energy));
+    BOOST_TEST(b.last.contacts == c.last.contacts);
+    BOOST_TEST(a.last.pressure == b.last.pressure, tt::tolerance(1e-12));
+    BOOST_TEST(a.last.kinetic_energy == b.last.kinetic_energy, tt::tolerance(1e-9));
+    BOOST_TEST(a.last.contacts == b.last.contacts);
+  }
 }

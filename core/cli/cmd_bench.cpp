@@ -20,7 +20,7 @@ struct BenchArgs {
   uint64_t steps = 5000;
   int threads = 0;
   uint64_t sample_every = 0;
-  bool json = false, per_contact_law = false, static_split = false;
+  bool json = false, per_contact_law = false, batched_law = false, static_split = false;
 };
 
 // "0.58 0.42" (or "-" on one thread).
@@ -109,6 +109,9 @@ std::function<int()> add_bench_command(CLI::App& app, const Common& common) {
   hb->add_flag("--per-contact-law", args->per_contact_law,
                "call the contact law once per contact (as for a plugin of ABI 1.0), not once per block: what the "
                "batched call gains");
+  hb->add_flag("--batched-law", args->batched_law,
+               "call the contact law once per block on input structs (ABI 1.1), not on arrays (ABI 1.2): what the "
+               "lanes call gains");
   hb->add_flag("--static-split", args->static_split,
                "split the pair loop evenly among threads, each running its own range only, instead of by their "
                "measured speeds with idle threads taking over blocks: what the balance gains (same forces)");
@@ -120,6 +123,7 @@ std::function<int()> add_bench_command(CLI::App& app, const Common& common) {
     o.steps = args->steps;
     o.threads = args->threads;
     o.batched_law = !args->per_contact_law;
+    o.lanes_law = !args->per_contact_law && !args->batched_law;
     o.balance_threads = !args->static_split;
     o.sample_every = args->json ? 0 : args->sample_every;
     auto trace = [](const HookeBoxSample& s) {

@@ -91,6 +91,7 @@ HookeBoxResult run_hooke_box(const HookeBoxOptions& o, const std::function<void(
   set("gamma_t", 0.0), set("limit_damping", 0.0);  // LAMMPS' gran/hooke/history neither damps shear nor clips
   const ResolvedParams params = resolve_params(linear.info(), given, "bench hooke-box");
   const int model = w.add_model(&linear.info(), params.numbers);
+  if (!o.lanes_law || !o.batched_law) w.models[size_t(model)].compute_lanes = nullptr;
   if (!o.batched_law) w.models[size_t(model)].compute_batch = nullptr;
   w.assign(kAggregate, kAggregate, model);
 

@@ -60,14 +60,18 @@ inline void subtract_from(double* p, V3 v) { p[0] -= v.x, p[1] -= v.y, p[2] -= v
 // cos and sin of the twist angle, which is tiny in every step (a spin times dt): their Taylor series to x^8,
 // exact to rounding below 1e-2 rad, instead of libm's sincos, which took an eighth of the Hooke-box
 // benchmark's time (perf, one thread).
-inline void small_angle_cos_sin(double x, double& c, double& s) {
-  if (std::abs(x) >= 1e-2) {
-    c = std::cos(x), s = std::sin(x);
-    return;
-  }
+constexpr double kSeriesLimit = 1e-2;
+inline void small_angle_series(double x, double& c, double& s) {
   const double x2 = x * x;
   c = 1 - x2 * (1.0 / 2 - x2 * (1.0 / 24 - x2 * (1.0 / 720 - x2 * (1.0 / 40320))));
   s = x * (1 - x2 * (1.0 / 6 - x2 * (1.0 / 120 - x2 * (1.0 / 5040))));
+}
+inline void small_angle_cos_sin(double x, double& c, double& s) {
+  if (std::abs(x) >= kSeriesLimit) {
+    c = std::cos(x), s = std::sin(x);
+    return;
+  }
+  small_angle_series(x, c, s);
 }
 
 // Pairs per block: the block's geometry stays in L1.
@@ -112,6 +116,31 @@ struct alignas(64) BlockRange {
   size_t taken_from() const { return size_t(ends.load(std::memory_order_relaxed) >> 32); }
 };
 
+// Turns m tangent vectors (hx, hy, hz)[e] in place: each kept in the tangent plane of normal (nx, ny, nz)[e] with
+// its length unchanged, then turned about the normal by the twist angle (given as its cos and sin). A zero vector
+// stays zero (its scale is 1), and a zero twist (cos 1, sin 0) leaves the projected vector exactly as it is. The
+// root and division are taken for every vector and the result selected after (a vector without in-plane part
+// keeps scale 1), so the loop has no branch and the compiler turns several vectors at once.
+inline void turn_tangents(size_t m, double* __restrict hx, double* __restrict hy, double* __restrict hz,
+                          const double* __restrict nx, const double* __restrict ny, const double* __restrict nz,
+                          const double* __restrict cos_twist, const double* __restrict sin_twist) {
+  for (size_t e = 0; e < m; ++e) {
+    const double x = hx[e], y = hy[e], z = hz[e], ax = nx[e], ay = ny[e], az = nz[e];
+    const double len2 = x * x + y * y + z * z;
+    const double along = x * ax + y * ay + z * az;
+    const double px = x - along * ax, py = y - along * ay, pz = z - along * az;
+    const double now2 = px * px + py * py + pz * pz;
+    const bool in_plane = now2 > 0;
+    const double root = std::sqrt(len2 / (in_plane ? now2 : 1.0));
+    const double scale = in_plane ? root : 1.0;
+    const double vx = scale * px, vy = scale * py, vz = scale * pz;
+    const double c = cos_twist[e], s = sin_twist[e];
+    hx[e] = c * vx + s * (ay * vz - az * vy);
+    hy[e] = c * vy + s * (az * vx - ax * vz);
+    hz[e] = c * vz + s * (ax * vy - ay * vx);
+  }
+}
+
 // Tangent history vectors waiting to be turned (pass 3), as arrays of x, y and z so that the turning vectorises.
 // Each is kept in the current tangent plane with its length unchanged (the contact frame has rotated, the stored
 // shear has not changed: objectivity under rigid rotation), then turned about the normal by the twist angle
@@ -132,27 +161,10 @@ struct TangentTurns {
     ++count;
   }
 
-  // Turns the waiting vectors and writes them back. A zero vector stays zero (its scale is 1), and a zero
-  // twist (cos 1, sin 0) leaves the projected vector exactly as it is.
+  // Turns the waiting vectors and writes them back.
   void turn() {
     const size_t m = count;
-    for (size_t e = 0; e < m; ++e) {
-      const double x = hx[e], y = hy[e], z = hz[e], ax = nx[e], ay = ny[e], az = nz[e];
-      const double len2 = x * x + y * y + z * z;
-      const double along = x * ax + y * ay + z * az;
-      const double px = x - along * ax, py = y - along * ay, pz = z - along * az;
-      const double now2 = px * px + py * py + pz * pz;
-      // The root and division are taken for every slot and the result selected after (a vector without
-      // in-plane part keeps scale 1), so the loop has no branch.
-      const bool in_plane = now2 > 0;
-      const double root = std::sqrt(len2 / (in_plane ? now2 : 1.0));
-      const double scale = in_plane ? root : 1.0;
-      const double vx = scale * px, vy = scale * py, vz = scale * pz;
-      const double c = cos_twist[e], s = sin_twist[e];
-      hx[e] = c * vx + s * (ay * vz - az * vy);
-      hy[e] = c * vy + s * (az * vx - ax * vz);
-      hz[e] = c * vz + s * (ax * vy - ay * vx);
-    }
+    turn_tangents(m, hx, hy, hz, nx, ny, nz, cos_twist, sin_twist);
     for (size_t e = 0; e < m; ++e) slot[e][0] = hx[e], slot[e][1] = hy[e], slot[e][2] = hz[e];
     count = 0;
   }
@@ -169,6 +181,17 @@ struct BlockGeometry {
   double overlap[kBlock];
   uint32_t separated[kBlock];
   size_t contacts = 0, separations = 0;
+  // Passes 3 and 4 when every law takes the lanes call (ABI 1.2): each contact's law input and its law's output as
+  // arrays (a structure of arrays), which the call takes as they are, and the contacts' histories.
+  struct Lanes {
+    double overlap[kBlock], rate[kBlock], nx[kBlock], ny[kBlock], nz[kBlock], svx[kBlock], svy[kBlock], svz[kBlock];
+    double ri[kBlock], rj[kBlock], meff[kBlock], bonded[kBlock];
+    double twist[kBlock], cos_twist[kBlock], sin_twist[kBlock];  // the bodies' mean spin about the normal over dt
+    uint32_t param_set[kBlock];
+    double fn[kBlock], fsx[kBlock], fsy[kBlock], fsz[kBlock];
+    int status[kBlock];
+  } lane;
+  std::vector<double> history_lanes;  // a lanes call's history, value s of contact c at [s * kBlock + c]
   creepdem_contact_input input[kBlock];
   uint8_t assigned[kBlock];  // 0: no model assigned for this contact's phases (an error, reported after)
   creepdem_contact_output output[kBlock];
@@ -177,6 +200,7 @@ struct BlockGeometry {
   // Runs of consecutive contacts of one model, [run_start, run_end): one law call each.
   uint32_t run_start[kBlock], run_end[kBlock];
   uint16_t run_model[kBlock];
+  uint8_t run_shared[kBlock];  // 1: all of the run's contacts have one parameter set
   size_t runs = 0;
   TangentTurns turns;
 };
@@ -217,6 +241,7 @@ struct PairKernel {
   V3 L;
   double dt;
   int* unassigned;
+  bool lanes;  // every model takes the lanes call (ABI 1.2): passes 3 and 4 on arrays (prepare_lanes, laws_lanes)
 
   // Pass 1: distance, overlap and normal of pairs [k0, k1); contacts are overlapping or bonded pairs. In loops of
   // their own: the separations gathered into the block's arrays and shifted to the periodic image (a loop that
@@ -287,11 +312,11 @@ struct PairKernel {
     }
   }
 
-  // Pass 3, one loop over the block's contacts: the law's input (relative velocity at the contact point,
-  // effective mass); a new contact's model and fresh history; the tangent histories queued to be turned into the
-  // current tangent plane and by the bodies' twist (TangentTurns, after the loop: a loop without branches that
-  // the compiler vectorises); and the law call's arguments, in runs of consecutive contacts of one model. One
-  // loop, not one per job: each contact's indices, normal and flags are loaded once.
+  // Pass 3 for laws called on input structs, one loop over the block's contacts: the law's input (relative
+  // velocity at the contact point, effective mass); a new contact's model and fresh history; the tangent histories
+  // queued to be turned into the current tangent plane and by the bodies' twist (TangentTurns, after the loop: a
+  // loop without branches that the compiler vectorises); and the law call's arguments, in runs of consecutive
+  // contacts of one model. One loop, not one per job: each contact's indices, normal and flags are loaded once.
   void prepare(BlockGeometry& g) const {
     const double *Vel = v, *Om = w, *Rad = radius, *Mass = body_mass;
     const int32_t *I = pi, *J = pj;
@@ -387,8 +412,8 @@ struct PairKernel {
     t.turn();
   }
 
-  // Pass 4: every contact through its law: one call per run of consecutive contacts of one model (a block is
-  // mostly one run), or one per contact for a plugin without the batched call.
+  // Pass 4 for laws called on input structs: every contact through its law, one call per run of consecutive
+  // contacts of one model (a block is mostly one run), or one per contact for a plugin without the batched call.
   void laws(BlockGeometry& g) const {
     for (size_t r = 0; r < g.runs; ++r) {
       const size_t c = g.run_start[r], end = g.run_end[r];
@@ -402,34 +427,207 @@ struct PairKernel {
     }
   }
 
+  // Pass 3a: every contact's relative motion in lanes: velocity of j's contact point relative to i's,
+  // (v_j + w_j x (-aj n)) - (v_i + w_i x (ai n)) with the lever arms ai, aj (the radii less half the overlap),
+  // its normal and shear parts, the effective mass, and the twist: the bodies' mean spin about the normal over the
+  // step, with its cos and sin by their series. A loop without branches over arrays the compiler may take as not
+  // overlapping (restrict), so that it computes four contacts at once, loading each side's values one lane at a
+  // time. A contact with a wall is computed here as a particle against itself and redone by wall_motion.
+  static void relative_motion(size_t nc, double dt, const double* __restrict Vel, const double* __restrict Om,
+                              const double* __restrict Rad, const double* __restrict Mass,
+                              const int32_t* __restrict I, const int32_t* __restrict J,
+                              const uint32_t* __restrict contact, const V3* __restrict normal,
+                              const double* __restrict overlap, BlockGeometry::Lanes& lane) {
+    double *__restrict ov_out = lane.overlap, *__restrict rate = lane.rate, *__restrict nx = lane.nx,
+           *__restrict ny = lane.ny, *__restrict nz = lane.nz, *__restrict svx = lane.svx, *__restrict svy = lane.svy,
+           *__restrict svz = lane.svz, *__restrict ri_out = lane.ri, *__restrict rj_out = lane.rj,
+           *__restrict meff = lane.meff, *__restrict twist = lane.twist, *__restrict cos_twist = lane.cos_twist,
+           *__restrict sin_twist = lane.sin_twist;
+    for (size_t c = 0; c < nc; ++c) {
+      const size_t k = contact[c];
+      const size_t i = size_t(I[k]), j = size_t(J[k] < 0 ? I[k] : J[k]);
+      const V3 n = normal[c];
+      const double ov = overlap[c];
+      const double ri = Rad[i], rj = Rad[j];
+      const double ai = ri - 0.5 * ov, aj = rj - 0.5 * ov;
+      const double mi = Mass[i], mj = Mass[j];
+      const V3 wi = {Om[3 * i], Om[3 * i + 1], Om[3 * i + 2]}, wj = {Om[3 * j], Om[3 * j + 1], Om[3 * j + 2]};
+      const V3 vi = V3{Vel[3 * i], Vel[3 * i + 1], Vel[3 * i + 2]} + cross(wi, ai * n);
+      const V3 vrel = (V3{Vel[3 * j], Vel[3 * j + 1], Vel[3 * j + 2]} + cross(wj, -aj * n)) - vi;
+      const double vn = dot(vrel, n);
+      const V3 sv = vrel - vn * n;
+      ov_out[c] = ov, rate[c] = -vn, nx[c] = n.x, ny[c] = n.y, nz[c] = n.z;
+      svx[c] = sv.x, svy[c] = sv.y, svz[c] = sv.z;
+      ri_out[c] = ri, rj_out[c] = rj, meff[c] = mi * mj / (mi + mj);
+      const double x = 0.5 * dot(wi + wj, n) * dt;
+      twist[c] = x;
+      small_angle_series(x, cos_twist[c], sin_twist[c]);
+    }
+  }
+
+  // Pass 3a for a contact of particle i with wall w: the wall moves rigidly, the lever arm is i's alone.
+  void wall_motion(BlockGeometry::Lanes& lane, size_t c, size_t i, const Wall& wall) const {
+    const V3 n = {lane.nx[c], lane.ny[c], lane.nz[c]};
+    const double ai = radius[i] - 0.5 * lane.overlap[c];
+    const V3 wi = load(w + 3 * i);
+    const V3 vi = load(v + 3 * i) + cross(wi, ai * n);
+    const V3 vrel = V3{wall.velocity[0], wall.velocity[1], wall.velocity[2]} - vi;
+    const double vn = dot(vrel, n);
+    const V3 sv = vrel - vn * n;
+    lane.rate[c] = -vn, lane.svx[c] = sv.x, lane.svy[c] = sv.y, lane.svz[c] = sv.z;
+    lane.rj[c] = 0.0, lane.meff[c] = body_mass[i];
+    lane.twist[c] = 0.5 * dot(wi, n) * dt;
+  }
+
+  // Contact c's input as one struct (the batched call's and init_history's form), from the lanes.
+  creepdem_contact_input input_of(const BlockGeometry::Lanes& lane, size_t c, int32_t i, int32_t j) const {
+    creepdem_contact_input in;
+    in.dt = dt;
+    in.overlap = lane.overlap[c];
+    in.overlap_rate = lane.rate[c];
+    in.normal[0] = lane.nx[c], in.normal[1] = lane.ny[c], in.normal[2] = lane.nz[c];
+    in.shear_velocity[0] = lane.svx[c], in.shear_velocity[1] = lane.svy[c], in.shear_velocity[2] = lane.svz[c];
+    in.radius_i = lane.ri[c];
+    in.radius_j = lane.rj[c];
+    in.mass_eff = lane.meff[c];
+    in.bonded = lane.bonded[c] != 0.0 ? 1 : 0;
+    in.phase_pair = j < 0 ? 100 + phase[i] : phase[i] * kPhaseCount + phase[j];
+    return in;
+  }
+
+  // Pass 3 when every law takes the lanes call: the relative motion in lanes (relative_motion), then one loop over
+  // the block's contacts for the rest: a contact with a wall's own motion; a new contact's model and fresh history;
+  // the law call's arguments, in runs of consecutive contacts of one model (and whether a run has one parameter
+  // set); and its history copied into the lanes.
+  void prepare_lanes(BlockGeometry& g) const {
+    const int32_t *I = pi, *J = pj;
+    const uint8_t* Ph = phase;
+    BlockGeometry::Lanes& lane = g.lane;
+    const size_t nc = g.contacts;
+    relative_motion(nc, dt, v, w, radius, body_mass, pi, pj, g.contact, g.normal, g.overlap, lane);
+    size_t runs = 0, run_end = 0;  // the run being extended ends at run_end (not yet stored)
+    int run_model = -1;
+    uint32_t run_set = 0;
+    double* hl = g.history_lanes.data();
+    for (size_t c = 0; c < nc; ++c) {
+      const size_t k = g.contact[c];
+      const int32_t i = I[k], j = J[k];
+      const bool wall = j < 0;
+      const uint8_t flag = flags[k];
+      if (wall) wall_motion(lane, c, size_t(i), walls[-j - 1]);
+      // Beyond its series' range the twist takes libm's cos and sin (never, at DEM steps).
+      if (wall || std::abs(lane.twist[c]) >= kSeriesLimit)
+        small_angle_cos_sin(lane.twist[c], lane.cos_twist[c], lane.sin_twist[c]);
+      lane.bonded[c] = (flag & kBonded) ? 1.0 : 0.0;
+      if (!(flag & kActive)) {
+        const ContactAssignment& a = wall ? wall_assign[Ph[i]] : particle_assign[Ph[i]][Ph[j]];
+        if (a.model < 0) {
+#pragma omp atomic write
+          *unassigned = int(k) + 1;
+          g.assigned[c] = 0;
+          continue;
+        }
+        model[k] = uint16_t(a.model);
+        param_set[k] = a.param_set;
+        double* h = history + k * H;
+        std::fill_n(h, H, 0.0);
+        const ContactModel& m = models[a.model];
+        const creepdem_contact_input in = input_of(lane, c, i, j);
+        m.info->contact->init_history(m.params(a.param_set), &in, h);
+        flags[k] = flag | kActive;
+      }
+      g.assigned[c] = 1;
+      const uint16_t mk = model[k];
+      const uint32_t set = param_set[k];
+      lane.param_set[c] = set;
+      // A run goes on while the contacts are consecutive and of one model (an unassigned contact ends it).
+      if (mk != run_model || c != run_end) {
+        if (runs) g.run_end[runs - 1] = uint32_t(run_end);
+        g.run_start[runs] = uint32_t(c), g.run_model[runs] = mk, g.run_shared[runs] = 1, ++runs;
+        run_model = mk, run_set = set;
+      } else if (set != run_set) {
+        g.run_shared[runs - 1] = 0;
+      }
+      run_end = c + 1;
+      // The history into the lanes here, where other work overlaps the wait for its cache line.
+      const double* h = history + k * H;
+      for (size_t s = 0; s < size_t(H); ++s) hl[s * kBlock + c] = h[s];
+    }
+    if (runs) g.run_end[runs - 1] = uint32_t(run_end);
+    g.runs = runs;
+  }
+
+  // Pass 4 when every law takes the lanes call: per run of one model, its tangent histories turned in the lanes into
+  // the current tangent plane and by the bodies' twist, and the law called on the lanes; then the histories
+  // written back.
+  void laws_lanes(BlockGeometry& g) const {
+    BlockGeometry::Lanes& lane = g.lane;
+    double* hl = g.history_lanes.data();
+    for (size_t r = 0; r < g.runs; ++r) {
+      const size_t c0 = g.run_start[r], c1 = g.run_end[r];
+      const ContactModel& m = models[g.run_model[r]];
+      for (int off : m.tangent_slots) {
+        double* h0 = hl + size_t(off) * kBlock + c0;
+        turn_tangents(c1 - c0, h0, h0 + kBlock, h0 + 2 * kBlock, lane.nx + c0, lane.ny + c0, lane.nz + c0,
+                      lane.cos_twist + c0, lane.sin_twist + c0);
+      }
+      std::fill(lane.status + c0, lane.status + c1, 0);
+      creepdem_contact_lanes l;
+      l.count = int(c1 - c0);
+      l.dt = dt;
+      l.param_table = m.param_table.data();
+      l.param_index = lane.param_set + c0;
+      l.param_count = m.param_count;
+      l.shared_params = g.run_shared[r] ? m.params(lane.param_set[c0]) : nullptr;
+      l.overlap = lane.overlap + c0, l.overlap_rate = lane.rate + c0;
+      l.normal_x = lane.nx + c0, l.normal_y = lane.ny + c0, l.normal_z = lane.nz + c0;
+      l.shear_velocity_x = lane.svx + c0, l.shear_velocity_y = lane.svy + c0, l.shear_velocity_z = lane.svz + c0;
+      l.radius_i = lane.ri + c0, l.radius_j = lane.rj + c0, l.mass_eff = lane.meff + c0;
+      l.bonded = lane.bonded + c0;
+      l.history = hl + c0, l.history_stride = int(kBlock);
+      l.normal_force = lane.fn + c0;
+      l.shear_force_x = lane.fsx + c0, l.shear_force_y = lane.fsy + c0, l.shear_force_z = lane.fsz + c0;
+      l.status = lane.status + c0;
+      m.compute_lanes(&l);
+    }
+  }
+
   // Pass 5: each contact's force stored in the pair list and added to both sides' sums where this thread
   // holds the particle's first pair (the rest are added after the loop, and walls are summed after it).
-  // kSole: the only thread, which holds every particle's first pair (no test per side).
-  template <bool kSole>
+  // kSole: the only thread, which holds every particle's first pair (no test per side). kLanes: the laws' output
+  // is in the lanes (else in the output structs).
+  template <bool kSole, bool kLanes>
   void apply(const BlockGeometry& g) const {
+    const BlockGeometry::Lanes& lane = g.lane;
     for (size_t c = 0; c < g.contacts; ++c) {
       const size_t k = g.contact[c];
-      const creepdem_contact_output& out = g.output[c];
       if (!g.assigned[c]) continue;
-      if (out.status == 1) {  // the bond broke: the pair continues as an ordinary, unbonded candidate
+      if ((kLanes ? lane.status[c] : g.output[c].status) == 1) {
+        // The bond broke: the pair continues as an ordinary, unbonded candidate.
         flags[k] = 0;
         std::fill_n(history + k * H, H, 0.0);
         fn[k] = 0;
         store(fs + 3 * k, {0, 0, 0});
         continue;
       }
+      if constexpr (kLanes) {  // the history back from the lanes
+        double* h = history + k * H;
+        const double* hl = g.history_lanes.data();
+        for (size_t s = 0; s < size_t(H); ++s) h[s] = hl[s * kBlock + c];
+      }
       const int32_t i = pi[k], j = pj[k];
       const V3 n = g.normal[c];
       const double ov = g.overlap[c];
+      const double normal_force = kLanes ? lane.fn[c] : g.output[c].normal_force;
       // The shear force as the law gave it, less any normal part.
-      const V3 s0 = load(out.shear_force);
+      const V3 s0 = kLanes ? V3{lane.fsx[c], lane.fsy[c], lane.fsz[c]} : load(g.output[c].shear_force);
       const V3 s = s0 - dot(s0, n) * n;
-      fn[k] = out.normal_force;
+      fn[k] = normal_force;
       overlap[k] = ov;
       store(fs + 3 * k, s);
       store(normal + 3 * k, n);
 
-      add_to_sums<kSole>(i, j, out.normal_force, n, s, ov);
+      add_to_sums<kSole>(i, j, normal_force, n, s, ov);
     }
   }
 
@@ -525,9 +723,15 @@ inline void process_blocks(const PairKernel& kernel, size_t b0, size_t b1, size_
   for (size_t b = b0; b < b1; ++b) {
     kernel.geometry(b * kBlock, std::min(np, (b + 1) * kBlock), g);
     kernel.separations(g);
-    kernel.prepare(g);
-    kernel.laws(g);
-    kernel.apply<kSole>(g);
+    if (kernel.lanes) {
+      kernel.prepare_lanes(g);
+      kernel.laws_lanes(g);
+      kernel.template apply<kSole, true>(g);
+    } else {
+      kernel.prepare(g);
+      kernel.laws(g);
+      kernel.template apply<kSole, false>(g);
+    }
   }
 }
 CREEPDEM_KERNEL_CLONES
@@ -553,6 +757,11 @@ CREEPDEM_KERNEL_CLONES
 void wall_sums(const ForceSums& sums, Wall* walls, size_t nw) { sums.walls(walls, nw); }
 
 }  // namespace
+
+bool World::lanes_force_loop() const {
+  return !models.empty() && std::all_of(models.begin(), models.end(),
+                                        [](const ContactModel& m) { return m.compute_lanes != nullptr; });
+}
 
 void World::build_incidence() {
   const size_t n = particles.size(), nw = walls.size(), np = pairs.size();
@@ -695,6 +904,7 @@ void World::compute_forces() {
   int unassigned = 0;  // first unassigned pair index + 1
 
   body_mass_.resize(nparticles);
+  const bool all_lanes = lanes_force_loop();
   const PairKernel kernel{xyz(P.pos), xyz(P.vel), xyz(P.omega), P.radius.data(), body_mass_.data(), P.phase.data(),
                           pairs.i.data(), pairs.j.data(),
                           {pairs.image[0].data(), pairs.image[1].data(), pairs.image[2].data()},
@@ -702,7 +912,7 @@ void World::compute_forces() {
                           pairs.fn.data(), xyz(pairs.fs), xyz(pairs.normal), pairs.overlap.data(),
                           pairs.history_stride, xyz(P.force), xyz(P.torque), first_owner_.data(), 0,
                           walls.data(), models.data(), particle_assign, wall_assign,
-                          box.enabled, V3{L[0], L[1], L[2]}, settings.dt, &unassigned};
+                          box.enabled, V3{L[0], L[1], L[2]}, settings.dt, &unassigned, all_lanes};
   const ForceSums sums{pairs.fn.data(), xyz(pairs.fs), xyz(pairs.normal), pairs.overlap.data(), P.radius.data(),
                        pairs.flags.data(), pairs.model.data(), models.data(),
                        particle_incidence_start_.data(), particle_incidence_.data(),
@@ -726,6 +936,7 @@ void World::compute_forces() {
     PairKernel mine = kernel;  // with this thread's number
     mine.thread = uint32_t(t);
     BlockGeometry g;
+    if (kernel.lanes) g.history_lanes.assign(kBlock * size_t(pairs.history_stride), 0.0);
     // The masses the contacts see, once per evaluation (clumps form and spheres grow between evaluations),
     // instead of a clump lookup for each side of every contact.
 #pragma omp for schedule(static)

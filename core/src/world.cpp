@@ -29,6 +29,7 @@ int World::add_model(const creepdem_plugin_info* info, const std::vector<double>
   m.history_size = offset;
   // The batched call exists from ABI 1.1 on; an older plugin's table ends before it.
   m.compute_batch = info->abi_minor >= 1 ? info->contact->compute_batch : nullptr;
+  m.compute_lanes = info->abi_minor >= 2 ? info->contact->compute_lanes : nullptr;
   if (m.param_count == 0) m.param_table.clear();
   m.param_table = params;
   info->contact->stiffness(params.data(), &m.kn0, &m.ks0);

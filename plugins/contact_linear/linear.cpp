@@ -77,6 +77,7 @@ struct Linear {
     }
     for (int d = 0; d < 3; ++d) out.shear_force[d] = f[d];
   }
+  static void compute_lanes(const creepdem_contact_lanes& l);
   static double stored_energy(const double* p, const creepdem_contact_input& in, const double* h) {
     const double u = in.overlap - h[kOverlap0];
     const double en = (in.bonded || u > 0) ? 0.5 * p[kKn] * u * u : 0.0;
@@ -84,6 +85,140 @@ struct Linear {
     return en + 0.5 * p[kKs] * s2;
   }
 };
+
+// compute for a run of contacts as arrays (ABI 1.2): the same arithmetic in the same order, without branches, so
+// that the compiler computes several contacts at once. Every candidate value is computed and the right one
+// selected, which gives compute's bits: where compute skips an operation, the lane selects the value compute keeps.
+// Tests are written as 1.0 or 0.0 and combined by arithmetic, each result chosen by one selection: GCC 12
+// vectorises no selection between masks, which a chain of ?: or a bool variable becomes.
+
+// The parameters of one contact with its tests as 1.0 or 0.0, from one set.
+struct LaneParams {
+  double kn, ks, mu, gn, gt;
+  double limit;        // limit_damping
+  double never_slips;  // bonded_friction == 0
+  double springless;   // no shear spring and no shear damping: no shear force, the history untouched
+  double has_spring, spring;  // ks > 0, and ks or 1 (a divisor that is never 0)
+};
+inline LaneParams lane_params(const double* p) {
+  return {p[kKn], p[kKs], p[kMu], p[kGammaN], p[kGammaT], p[kLimitDamping] != 0.0 ? 1.0 : 0.0,
+          p[kBondedFriction] == 0.0 ? 1.0 : 0.0, (p[kKs] == 0.0 ? 1.0 : 0.0) * (p[kGammaT] == 0.0 ? 1.0 : 0.0),
+          p[kKs] > 0 ? 1.0 : 0.0, p[kKs] > 0 ? p[kKs] : 1.0};
+}
+
+// Where lane e's parameters come from: one set for all (a loop invariant) ...
+struct OneSet {
+  LaneParams p;
+  const LaneParams& operator[](int) const { return p; }
+};
+// ... or each contact's own, copied into an array first (so that the law's loop reads them as lanes).
+constexpr int kChunk = 64;
+struct EachSet {
+  LaneParams p[kChunk];
+  const LaneParams& operator[](int e) const { return p[e]; }
+};
+
+// The law for contacts c0 + [0, m). The shear spring's new extension goes to (sx, sy, sz) when kInPlace (no contact
+// is springless), else to (nx, ny, nz) for the caller to keep or drop.
+template <bool kInPlace, class Sets>
+inline __attribute__((always_inline)) void linear_chunk(
+    const Sets& q, int c0, int m, double dt, const double* __restrict ov, const double* __restrict rate,
+    const double* __restrict meff, const double* __restrict svx, const double* __restrict svy,
+    const double* __restrict svz, const double* __restrict bonded, double* __restrict sx, double* __restrict sy,
+    double* __restrict sz, const double* __restrict ov0, double* __restrict fn, double* __restrict fx,
+    double* __restrict fy, double* __restrict fz, double* __restrict nx, double* __restrict ny,
+    double* __restrict nz) {
+  for (int e = 0; e < m; ++e) {
+    const int c = c0 + e;
+    const LaneParams& p = q[e];
+    const double b = bonded[c], mass = meff[c];
+    const double elastic = p.kn * (ov[c] - ov0[c]);
+    const double total = elastic + p.gn * mass * rate[c];
+    // An unbonded contact only pushes; with limit_damping its damped force is cut at 0 too.
+    const double zeroed = ((elastic <= 0 ? 1.0 : 0.0) + (total < 0 ? p.limit : 0.0)) * (1.0 - b);
+    const double f_n = zeroed != 0.0 ? 0.0 : total;
+    fn[c] = f_n;
+    const double vx = svx[c], vy = svy[c], vz = svz[c];
+    const double s0x = sx[c] + vx * dt, s0y = sy[c] + vy * dt, s0z = sz[c] + vz * dt;
+    const double f0x = p.ks * s0x + p.gt * mass * vx, f0y = p.ks * s0y + p.gt * mass * vy,
+                 f0z = p.ks * s0z + p.gt * mass * vz;
+    const double f2 = f0x * f0x + f0y * f0y + f0z * f0z;
+    const double fmax = p.mu * std::abs(f_n);
+    const double slips = f2 > fmax * fmax ? 1.0 - b * p.never_slips : 0.0;  // a bond with never_slips holds
+    const double scale = f2 > 0 ? fmax / std::sqrt(f2 > 0 ? f2 : 1.0) : 0.0;
+    const double gx = f0x * scale, gy = f0y * scale, gz = f0z * scale;
+    // On slip the spring keeps what the capped force leaves after damping.
+    const double tx = p.has_spring != 0.0 ? (gx - p.gt * mass * vx) / p.spring : 0.0;
+    const double ty = p.has_spring != 0.0 ? (gy - p.gt * mass * vy) / p.spring : 0.0;
+    const double tz = p.has_spring != 0.0 ? (gz - p.gt * mass * vz) / p.spring : 0.0;
+    const double ux = slips != 0.0 ? tx : s0x, uy = slips != 0.0 ? ty : s0y, uz = slips != 0.0 ? tz : s0z;
+    if constexpr (kInPlace)
+      sx[c] = ux, sy[c] = uy, sz[c] = uz;
+    else
+      nx[e] = ux, ny[e] = uy, nz[e] = uz;
+    fx[c] = slips != 0.0 ? gx : f0x, fy[c] = slips != 0.0 ? gy : f0y, fz[c] = slips != 0.0 ? gz : f0z;
+  }
+}
+
+// All contacts of one parameter set; restrict parameters (the arrays do not overlap).
+CREEPDEM_LANES_CLONES void linear_lanes_one_set(
+    int n, double dt, const double* params, const double* __restrict ov, const double* __restrict rate,
+    const double* __restrict meff, const double* __restrict svx, const double* __restrict svy,
+    const double* __restrict svz, const double* __restrict bonded, double* __restrict sx, double* __restrict sy,
+    double* __restrict sz, const double* __restrict ov0, double* __restrict fn, double* __restrict fx,
+    double* __restrict fy, double* __restrict fz) {
+  const OneSet q{lane_params(params)};
+  if (q.p.springless == 0.0) {
+    linear_chunk<true>(q, 0, n, dt, ov, rate, meff, svx, svy, svz, bonded, sx, sy, sz, ov0, fn, fx, fy, fz, nullptr,
+                       nullptr, nullptr);
+    return;
+  }
+  // No shear spring nor damping: the normal force only, the history kept as it was.
+  double nx[kChunk], ny[kChunk], nz[kChunk];
+  for (int c0 = 0; c0 < n; c0 += kChunk)
+    linear_chunk<false>(q, c0, std::min(kChunk, n - c0), dt, ov, rate, meff, svx, svy, svz, bonded, sx, sy, sz, ov0,
+                        fn, fx, fy, fz, nx, ny, nz);
+  for (int c = 0; c < n; ++c) fx[c] = fy[c] = fz[c] = 0.0;
+}
+
+// Each contact with its own parameter set, in chunks: the sets copied into an array, then the law over the chunk.
+CREEPDEM_LANES_CLONES void linear_lanes_each_set(
+    int n, double dt, const double* __restrict table, const uint32_t* __restrict set, int pc,
+    const double* __restrict ov, const double* __restrict rate, const double* __restrict meff,
+    const double* __restrict svx, const double* __restrict svy, const double* __restrict svz,
+    const double* __restrict bonded, double* __restrict sx, double* __restrict sy, double* __restrict sz,
+    const double* __restrict ov0, double* __restrict fn, double* __restrict fx, double* __restrict fy,
+    double* __restrict fz) {
+  EachSet q;
+  double nx[kChunk], ny[kChunk], nz[kChunk];
+  for (int c0 = 0; c0 < n; c0 += kChunk) {
+    const int m = std::min(kChunk, n - c0);
+    for (int e = 0; e < m; ++e) q.p[e] = lane_params(table + size_t(set[c0 + e]) * size_t(pc));
+    linear_chunk<false>(q, c0, m, dt, ov, rate, meff, svx, svy, svz, bonded, sx, sy, sz, ov0, fn, fx, fy, fz, nx,
+                        ny, nz);
+    for (int e = 0; e < m; ++e) {
+      const int c = c0 + e;
+      if (q.p[e].springless != 0.0)
+        fx[c] = fy[c] = fz[c] = 0.0;
+      else
+        sx[c] = nx[e], sy[c] = ny[e], sz[c] = nz[e];
+    }
+  }
+}
+
+void Linear::compute_lanes(const creepdem_contact_lanes& l) {
+  const int hs = l.history_stride;
+  double *sx = l.history + kShear * hs, *ov0 = l.history + kOverlap0 * hs;
+  if (l.shared_params)
+    linear_lanes_one_set(l.count, l.dt, l.shared_params, l.overlap, l.overlap_rate, l.mass_eff, l.shear_velocity_x,
+                         l.shear_velocity_y, l.shear_velocity_z, l.bonded, sx, sx + hs, sx + 2 * hs, ov0,
+                         l.normal_force, l.shear_force_x, l.shear_force_y, l.shear_force_z);
+  else
+    linear_lanes_each_set(l.count, l.dt, l.param_table, l.param_index, l.param_count, l.overlap, l.overlap_rate,
+                          l.mass_eff, l.shear_velocity_x, l.shear_velocity_y, l.shear_velocity_z, l.bonded, sx,
+                          sx + hs, sx + 2 * hs, ov0, l.normal_force, l.shear_force_x, l.shear_force_y,
+                          l.shear_force_z);
+}
 
 }  // namespace
 

@@ -29,7 +29,7 @@ static const creepdem_contact_vtable table = {
 #else
     compute,
 #endif
-    stiffness, NULL, NULL};
+    stiffness, NULL, NULL, NULL};
 
 static const creepdem_plugin_info info = {
 #ifdef BAD_WRONG_MAJOR

@@ -35,6 +35,7 @@ struct HookeBoxOptions {
   double dt = 1e-6;             // s
   double strain_rate = -1.0;    // 1/s, true strain rate of the z length
   double skin = 1e-4;           // m, LAMMPS' `neighbor 0.1e-3 bin`
+  bool lanes_law = true;        // false: the law called on input structs (ABI 1.1), not on arrays (ABI 1.2)
   bool batched_law = true;      // false: the law called once per contact, as for a plugin of ABI 1.0
   // false: the pair loop split evenly among threads, each running its own range only, as before 2026-12-20
   // (World::balance_threads and World::share_blocks)

@@ -22,7 +22,7 @@ extern "C" {
 #endif
 
 #define CREEPDEM_ABI_MAJOR 1
-#define CREEPDEM_ABI_MINOR 1
+#define CREEPDEM_ABI_MINOR 2
 #define CREEPDEM_PLUGIN_ENTRY_SYMBOL "creepdem_plugin_entry"
 
 #if defined(_WIN32)
@@ -88,6 +88,33 @@ typedef struct creepdem_contact_output {
   int status;            /* 0: keep the contact; 1: the bond broke / the contact ends now */
 } creepdem_contact_output;
 
+/* ABI 1.2: a run of contacts as arrays, lane c of each array being contact c (a structure of arrays), so that a
+ * law can compute several contacts at once in the processor's vector lanes. The input is that of
+ * creepdem_contact_input (phase_pair excepted), one array per field and per component. */
+typedef struct creepdem_contact_lanes {
+  int count;   /* contacts in the call */
+  double dt;   /* s, the step (the same for all) */
+  /* Contact c's parameters start at param_table + param_index[c] * param_count (the model's parameter sets,
+   * in the order of params_spec). shared_params is not NULL when every contact of the call has that one set. */
+  const double* param_table;
+  const uint32_t* param_index;
+  int param_count;
+  const double* shared_params;
+  const double *overlap, *overlap_rate;                        /* m, m/s */
+  const double *normal_x, *normal_y, *normal_z;                /* unit normal from i to j */
+  const double *shear_velocity_x, *shear_velocity_y, *shear_velocity_z; /* m/s */
+  const double *radius_i, *radius_j, *mass_eff;                /* m, m, kg */
+  const double* bonded;                                        /* 1.0 when the contact carries tension, else 0.0 */
+  /* History value s of contact c (the order of history_slots, a tangent vector taking 3 values) is
+   * history[s * history_stride + c], read and written by the law; tangent vectors turned by the engine first. */
+  double* history;
+  int history_stride;
+  /* Output, forces on i as in creepdem_contact_output: the law writes every contact's forces; status is zeroed
+   * by the engine (the law sets 1 where a contact ends). */
+  double *normal_force, *shear_force_x, *shear_force_y, *shear_force_z;
+  int* status;
+} creepdem_contact_lanes;
+
 /* A contact law. `params` is an array in the order of `params_spec`, already validated. */
 typedef struct creepdem_contact_vtable {
   int history_slot_count;
@@ -110,6 +137,10 @@ typedef struct creepdem_contact_vtable {
    * may be NULL, and the engine then calls `compute` for each contact. */
   void (*compute_batch)(const double* const* params, const creepdem_contact_input* in, double* const* history,
                         creepdem_contact_output* out, int count);
+  /* ABI 1.2 (read only from plugins that declare abi_minor >= 2): `compute` for a run of contacts given as arrays
+   * (creepdem_contact_lanes), for a law written to work on several contacts at once. Must give exactly what
+   * `compute` gives, to the bit; may be NULL, and the engine then calls compute_batch. */
+  void (*compute_lanes)(const creepdem_contact_lanes* lanes);
 } creepdem_contact_vtable;
 
 struct creepdem_host_api; /* defined in stage_abi.h: what a stage may do to the specimen */

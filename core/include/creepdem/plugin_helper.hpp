@@ -11,6 +11,7 @@
 //     static void stiffness(const double* p, double& kn, double& ks);   // instantaneous stiffness, N/m
 //     static void compute(const double* p, const creepdem_contact_input& in, double* h, creepdem_contact_output& out);
 //     static double stored_energy(const double* p, const creepdem_contact_input& in, const double* h); // optional
+//     static void compute_lanes(const creepdem_contact_lanes& lanes);   // optional: compute for arrays (ABI 1.2)
 //   };
 //   CREEPDEM_CONTACT_PLUGIN(MyLaw)
 //
@@ -25,6 +26,17 @@
 #include <exception>
 #include <iterator>
 #include <string>
+
+// For a law's compute_lanes: the function compiled twice, for the baseline instruction set and for AVX2/FMA
+// (x86-64-v3), and the loader picks the one the processor runs (GCC on x86-64 ELF; elsewhere the macro is empty),
+// so that a plugin built for any x86-64 still computes four contacts at once where it can. Compile the file with
+// -ffp-contract=off: fused multiply-adds in the AVX2 clone alone would make it differ from compute.
+#if defined(__x86_64__) && defined(__ELF__) && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && \
+    !defined(__AVX2__)
+#define CREEPDEM_LANES_CLONES __attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
+#else
+#define CREEPDEM_LANES_CLONES
+#endif
 
 namespace creepdem {
 
@@ -57,6 +69,10 @@ template <class T, class = void> struct has_energy : std::false_type {};
 template <class T>
 struct has_energy<T, std::void_t<decltype(T::stored_energy(nullptr, std::declval<const creepdem_contact_input&>(),
                                                            nullptr))>> : std::true_type {};
+template <class T, class = void> struct has_lanes : std::false_type {};
+template <class T>
+struct has_lanes<T, std::void_t<decltype(T::compute_lanes(std::declval<const creepdem_contact_lanes&>()))>>
+    : std::true_type {};
 template <class T, class = void> struct has_history : std::false_type {};
 template <class T> struct has_history<T, std::void_t<decltype(T::history)>> : std::true_type {};
 
@@ -93,6 +109,10 @@ template <class Law> struct ContactThunks {
                             creepdem_contact_output* out, int count) {
     for (int c = 0; c < count; ++c) Law::compute(p[c], in[c], h[c], out[c]);
   }
+  static void compute_lanes(const creepdem_contact_lanes* lanes) {
+    if constexpr (has_lanes<Law>::value) Law::compute_lanes(*lanes);
+    (void)lanes;
+  }
   static void stiffness(const double* p, double* kn, double* ks) { Law::stiffness(p, *kn, *ks); }
   static double energy(const double* p, const creepdem_contact_input* in, const double* h) {
     if constexpr (has_energy<Law>::value) return Law::stored_energy(p, *in, h);
@@ -110,6 +130,7 @@ template <class Law> struct ContactThunks {
       v.init_history = &init;
       v.compute = &compute;
       v.compute_batch = &compute_batch;
+      v.compute_lanes = has_lanes<Law>::value ? &compute_lanes : nullptr;
       v.stiffness = &stiffness;
       v.stored_energy = has_energy<Law>::value ? &energy : nullptr;
       return v;

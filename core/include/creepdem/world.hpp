@@ -98,6 +98,8 @@ struct ContactModel {
   // The law's call for a block of contacts (plugin_abi.h), or null: then `compute`, one contact at a time.
   void (*compute_batch)(const double* const*, const creepdem_contact_input*, double* const*, creepdem_contact_output*,
                         int) = nullptr;
+  // The law's call for a run of contacts as arrays (ABI 1.2), or null: then compute_batch.
+  void (*compute_lanes)(const creepdem_contact_lanes*) = nullptr;
 };
 
 enum ContactFlags : uint8_t { kActive = 1, kBonded = 2 };
@@ -258,6 +260,9 @@ class World {
   uint64_t thread_resplits() const { return pair_resplits_; }
   // Blocks of 64 pairs a thread took from another's range so far (share_blocks).
   uint64_t blocks_taken_over() const { return blocks_taken_over_; }
+  // Whether the force loop calls the contact laws on arrays (every model has ABI 1.2's compute_lanes: the relative
+  // motion and the histories in lanes), else on input structs (forces.cpp).
+  bool lanes_force_loop() const;
   // Sets the fractions (one per thread, positive; normalised here) for the next force evaluation, e.g. to test
   // that any split gives the same forces (with balance_threads off, they stay; shares of another count than the
   // team's are replaced by an even split).
