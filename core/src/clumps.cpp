@@ -6,6 +6,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "small_angle.hpp"
+
 namespace creepdem {
 
 int World::add_clump(const std::vector<int32_t>& members, double density, int voxel_cells) {
@@ -73,16 +75,24 @@ namespace {
 // Free rotation of a rigid body about its body axis k for time tau (one exactly solvable piece of the
 // free-rotor Hamiltonian T = sum_k L_k^2 / 2 I_k): the body turns by L_k / I_k tau about e_k, its
 // body-frame angular momentum turns the opposite way, and the world-frame momentum does not change.
-// Eigen's angle-axis takes libm's sincos twice a turn (~8% of a preparation on two threads). The force loop's
-// small-angle series instead made mortar_fill ~10% faster, but its packing took another path at round-off and
-// creep_validation's end strain moved by 3.4% (default, two threads, 2026-12-19): every study's published
-// numbers would have gone stale for that, so it was not done.
+// The turn's cos and sin by the small-angle series (small_angle.hpp) and written out for the one axis, not
+// Eigen's angle-axis, which takes libm's sincos twice a turn (~8% of a preparation on two threads, a tenth of an
+// explicit creep run). Not done before 2026-12-25 because it moves every packing to another realisation at round-off;
+// the lanes path of the force loop did that anyway (bench/README.md, "The contact law on arrays").
 void rotate_about_body_axis(int k, double tau, const Vec3& I, Quat& q, Vec3& Lb) {
   const double angle = Lb[k] / I[k] * tau;
   if (angle == 0) return;
-  const Eigen::AngleAxisd turn(angle, Vec3::Unit(k));
-  q = q * Quat(turn);
-  Lb = turn.inverse() * Lb;
+  double ch, sh, c, s;
+  small_angle_cos_sin(0.5 * angle, ch, sh);
+  small_angle_cos_sin(angle, c, s);
+  Quat turn(ch, 0, 0, 0);  // (cos a/2, sin a/2 e_k)
+  turn.vec()[k] = sh;
+  q = q * turn;
+  // The body-frame momentum turned by -angle about e_k: (a, b) the other two axes in cyclic order.
+  const int a = (k + 1) % 3, b = (k + 2) % 3;
+  const double la = Lb[a], lb = Lb[b];
+  Lb[a] = c * la + s * lb;
+  Lb[b] = c * lb - s * la;
 }
 }  // namespace
 

@@ -34,6 +34,8 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include "small_angle.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <memory>
@@ -56,23 +58,6 @@ inline V3 load(const double* p) { return {p[0], p[1], p[2]}; }
 inline void store(double* p, V3 v) { p[0] = v.x, p[1] = v.y, p[2] = v.z; }
 inline void add_to(double* p, V3 v) { p[0] += v.x, p[1] += v.y, p[2] += v.z; }
 inline void subtract_from(double* p, V3 v) { p[0] -= v.x, p[1] -= v.y, p[2] -= v.z; }
-
-// cos and sin of the twist angle, which is tiny in every step (a spin times dt): their Taylor series to x^8,
-// exact to rounding below 1e-2 rad, instead of libm's sincos, which took an eighth of the Hooke-box
-// benchmark's time (perf, one thread).
-constexpr double kSeriesLimit = 1e-2;
-inline void small_angle_series(double x, double& c, double& s) {
-  const double x2 = x * x;
-  c = 1 - x2 * (1.0 / 2 - x2 * (1.0 / 24 - x2 * (1.0 / 720 - x2 * (1.0 / 40320))));
-  s = x * (1 - x2 * (1.0 / 6 - x2 * (1.0 / 120 - x2 * (1.0 / 5040))));
-}
-inline void small_angle_cos_sin(double x, double& c, double& s) {
-  if (std::abs(x) >= kSeriesLimit) {
-    c = std::cos(x), s = std::sin(x);
-    return;
-  }
-  small_angle_series(x, c, s);
-}
 
 // Pairs per block: the block's geometry stays in L1.
 constexpr size_t kBlock = 64;
@@ -516,7 +501,7 @@ struct PairKernel {
       const uint8_t flag = flags[k];
       if (wall) wall_motion(lane, c, size_t(i), walls[-j - 1]);
       // Beyond its series' range the twist takes libm's cos and sin (never, at DEM steps).
-      if (wall || std::abs(lane.twist[c]) >= kSeriesLimit)
+      if (wall || std::abs(lane.twist[c]) >= kSmallAngleLimit)
         small_angle_cos_sin(lane.twist[c], lane.cos_twist[c], lane.sin_twist[c]);
       lane.bonded[c] = (flag & kBonded) ? 1.0 : 0.0;
       if (!(flag & kActive)) {
