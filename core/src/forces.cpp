@@ -188,6 +188,26 @@ struct BlockGeometry {
   uint8_t run_shared[kBlock];  // 1: all of the run's contacts have one parameter set
   size_t runs = 0;
   TangentTurns turns;
+
+  // The runs built contact by contact (pass 3): a run goes on while the contacts are consecutive (an unassigned
+  // contact ends it) and of one model. The run being extended ends at run_close (stored by the next run or
+  // end_runs); run_set is its first contact's parameter set.
+  size_t run_close = 0;
+  uint32_t run_set = 0;
+  void start_runs() { runs = 0, run_close = 0; }
+  void add_to_run(size_t c, uint16_t model, uint32_t set) {
+    if (runs == 0 || model != run_model[runs - 1] || c != run_close) {
+      if (runs) run_end[runs - 1] = uint32_t(run_close);
+      run_start[runs] = uint32_t(c), run_model[runs] = model, run_shared[runs] = 1, ++runs;
+      run_set = set;
+    } else if (set != run_set) {
+      run_shared[runs - 1] = 0;
+    }
+    run_close = c + 1;
+  }
+  void end_runs() {
+    if (runs) run_end[runs - 1] = uint32_t(run_close);
+  }
 };
 
 // The x, y, z of consecutive vectors as one array of doubles (Vec3 is three packed doubles).
@@ -198,6 +218,8 @@ inline const double* xyz(const std::vector<Vec3>& v) { return v.empty() ? nullpt
 // Force on a pair's i: -fn n + fs (on j the opposite). The torque about either centre: the lever arm of the
 // relative velocity (the radius less half the overlap: energy-consistent) crossed with fs.
 inline V3 pair_force_on_i(double fn, V3 n, V3 s) { return -fn * n + s; }
+// The velocity of a body's contact point at lever arm `arm` along the normal n (-arm for j's side): v + w x (arm n).
+inline V3 point_velocity(V3 v, V3 w, double arm, V3 n) { return v + cross(w, arm * n); }
 inline V3 pair_torque(double radius, double overlap, V3 n, V3 s) { return cross((radius - 0.5 * overlap) * n, s); }
 
 // The World's arrays as the force loop reads and writes them.
@@ -297,6 +319,26 @@ struct PairKernel {
     }
   }
 
+  // A contact made this step: its model and parameter set from its phases' assignment, a fresh history (the law's
+  // init_history, from its input `in`) and the active flag. False when no model is assigned for its phases (an
+  // error, reported after the loop).
+  bool start_contact(size_t k, int32_t i, int32_t j, uint8_t flag, const creepdem_contact_input& in) const {
+    const ContactAssignment& a = j < 0 ? wall_assign[phase[i]] : particle_assign[phase[i]][phase[j]];
+    if (a.model < 0) {
+#pragma omp atomic write
+      *unassigned = int(k) + 1;
+      return false;
+    }
+    model[k] = uint16_t(a.model);
+    param_set[k] = a.param_set;
+    double* h = history + k * H;
+    std::fill_n(h, H, 0.0);
+    const ContactModel& m = models[a.model];
+    m.info->contact->init_history(m.params(a.param_set), &in, h);
+    flags[k] = flag | kActive;
+    return true;
+  }
+
   // Pass 3 for laws called on input structs, one loop over the block's contacts: the law's input (relative
   // velocity at the contact point, effective mass); a new contact's model and fresh history; the tangent histories
   // queued to be turned into the current tangent plane and by the bodies' twist (TangentTurns, after the loop: a
@@ -308,8 +350,7 @@ struct PairKernel {
     const uint8_t* Ph = phase;
     TangentTurns& t = g.turns;
     t.count = 0;
-    size_t runs = 0, run_end = 0;  // the run being extended ends at run_end (not yet stored)
-    int run_model = -1;
+    g.start_runs();
     const size_t nc = g.contacts;
     for (size_t c = 0; c < nc; ++c) {
       const size_t k = g.contact[c];
@@ -324,14 +365,14 @@ struct PairKernel {
       const double mi = Mass[i];
       // Velocity of j's contact point relative to i's: (v_j + w_j x (-aj n)) - (v_i + w_i x (ai n)).
       const V3 wi = load(Om + 3 * size_t(i));
-      const V3 vi = load(Vel + 3 * size_t(i)) + cross(wi, ai * n);
+      const V3 vi = point_velocity(load(Vel + 3 * size_t(i)), wi, ai, n);
       V3 vrel, spin = wi;
       double meff;
       if (!wall) {
         const double mj = Mass[j];
         const V3 wj = load(Om + 3 * size_t(j));
         meff = mi * mj / (mi + mj);
-        vrel = (load(Vel + 3 * size_t(j)) + cross(wj, -aj * n)) - vi;
+        vrel = point_velocity(load(Vel + 3 * size_t(j)), wj, -aj, n) - vi;
         spin = spin + wj;
       } else {
         meff = mi;
@@ -354,33 +395,16 @@ struct PairKernel {
       double* h = history + k * H;
       g.output[c] = creepdem_contact_output{};
       g.law_history[c] = h;
-      if (!(flag & kActive)) {
-        const ContactAssignment& a = wall ? wall_assign[Ph[i]] : particle_assign[Ph[i]][Ph[j]];
-        if (a.model < 0) {
-#pragma omp atomic write
-          *unassigned = int(k) + 1;
-          g.assigned[c] = 0;
-          g.law_params[c] = nullptr;
-          continue;
-        }
-        model[k] = uint16_t(a.model);
-        param_set[k] = a.param_set;
-        std::fill_n(h, H, 0.0);
-        const ContactModel& m = models[a.model];
-        m.info->contact->init_history(m.params(a.param_set), &in, h);
-        flags[k] = flag | kActive;
+      if (!(flag & kActive) && !start_contact(k, i, j, flag, in)) {
+        g.assigned[c] = 0;
+        g.law_params[c] = nullptr;
+        continue;
       }
       g.assigned[c] = 1;
       const uint16_t mk = model[k];
       const ContactModel& m = models[mk];
       g.law_params[c] = m.params(param_set[k]);
-      // A run goes on while the contacts are consecutive and of one model (an unassigned contact ends it).
-      if (mk != run_model || c != run_end) {
-        if (runs) g.run_end[runs - 1] = uint32_t(run_end);
-        g.run_start[runs] = uint32_t(c), g.run_model[runs] = mk, ++runs;
-        run_model = mk;
-      }
-      run_end = c + 1;
+      g.add_to_run(c, mk, param_set[k]);
 
       if (m.tangent_slots.empty()) continue;
       // Twist: the bodies' mean spin about the normal turns the stored shear with them over the step
@@ -392,8 +416,7 @@ struct PairKernel {
         t.add(h + off, n, ct, st);
       }
     }
-    if (runs) g.run_end[runs - 1] = uint32_t(run_end);
-    g.runs = runs;
+    g.end_runs();
     t.turn();
   }
 
@@ -437,8 +460,8 @@ struct PairKernel {
       const double ai = ri - 0.5 * ov, aj = rj - 0.5 * ov;
       const double mi = Mass[i], mj = Mass[j];
       const V3 wi = {Om[3 * i], Om[3 * i + 1], Om[3 * i + 2]}, wj = {Om[3 * j], Om[3 * j + 1], Om[3 * j + 2]};
-      const V3 vi = V3{Vel[3 * i], Vel[3 * i + 1], Vel[3 * i + 2]} + cross(wi, ai * n);
-      const V3 vrel = (V3{Vel[3 * j], Vel[3 * j + 1], Vel[3 * j + 2]} + cross(wj, -aj * n)) - vi;
+      const V3 vi = point_velocity(V3{Vel[3 * i], Vel[3 * i + 1], Vel[3 * i + 2]}, wi, ai, n);
+      const V3 vrel = point_velocity(V3{Vel[3 * j], Vel[3 * j + 1], Vel[3 * j + 2]}, wj, -aj, n) - vi;
       const double vn = dot(vrel, n);
       const V3 sv = vrel - vn * n;
       ov_out[c] = ov, rate[c] = -vn, nx[c] = n.x, ny[c] = n.y, nz[c] = n.z;
@@ -455,7 +478,7 @@ struct PairKernel {
     const V3 n = {lane.nx[c], lane.ny[c], lane.nz[c]};
     const double ai = radius[i] - 0.5 * lane.overlap[c];
     const V3 wi = load(w + 3 * i);
-    const V3 vi = load(v + 3 * i) + cross(wi, ai * n);
+    const V3 vi = point_velocity(load(v + 3 * i), wi, ai, n);
     const V3 vrel = V3{wall.velocity[0], wall.velocity[1], wall.velocity[2]} - vi;
     const double vn = dot(vrel, n);
     const V3 sv = vrel - vn * n;
@@ -486,13 +509,10 @@ struct PairKernel {
   // set); and its history copied into the lanes.
   void prepare_lanes(BlockGeometry& g) const {
     const int32_t *I = pi, *J = pj;
-    const uint8_t* Ph = phase;
     BlockGeometry::Lanes& lane = g.lane;
     const size_t nc = g.contacts;
     relative_motion(nc, dt, v, w, radius, body_mass, pi, pj, g.contact, g.normal, g.overlap, lane);
-    size_t runs = 0, run_end = 0;  // the run being extended ends at run_end (not yet stored)
-    int run_model = -1;
-    uint32_t run_set = 0;
+    g.start_runs();
     double* hl = g.history_lanes.data();
     for (size_t c = 0; c < nc; ++c) {
       const size_t k = g.contact[c];
@@ -504,42 +524,18 @@ struct PairKernel {
       if (wall || std::abs(lane.twist[c]) >= kSmallAngleLimit)
         small_angle_cos_sin(lane.twist[c], lane.cos_twist[c], lane.sin_twist[c]);
       lane.bonded[c] = (flag & kBonded) ? 1.0 : 0.0;
-      if (!(flag & kActive)) {
-        const ContactAssignment& a = wall ? wall_assign[Ph[i]] : particle_assign[Ph[i]][Ph[j]];
-        if (a.model < 0) {
-#pragma omp atomic write
-          *unassigned = int(k) + 1;
-          g.assigned[c] = 0;
-          continue;
-        }
-        model[k] = uint16_t(a.model);
-        param_set[k] = a.param_set;
-        double* h = history + k * H;
-        std::fill_n(h, H, 0.0);
-        const ContactModel& m = models[a.model];
-        const creepdem_contact_input in = input_of(lane, c, i, j);
-        m.info->contact->init_history(m.params(a.param_set), &in, h);
-        flags[k] = flag | kActive;
+      if (!(flag & kActive) && !start_contact(k, i, j, flag, input_of(lane, c, i, j))) {
+        g.assigned[c] = 0;
+        continue;
       }
       g.assigned[c] = 1;
-      const uint16_t mk = model[k];
-      const uint32_t set = param_set[k];
-      lane.param_set[c] = set;
-      // A run goes on while the contacts are consecutive and of one model (an unassigned contact ends it).
-      if (mk != run_model || c != run_end) {
-        if (runs) g.run_end[runs - 1] = uint32_t(run_end);
-        g.run_start[runs] = uint32_t(c), g.run_model[runs] = mk, g.run_shared[runs] = 1, ++runs;
-        run_model = mk, run_set = set;
-      } else if (set != run_set) {
-        g.run_shared[runs - 1] = 0;
-      }
-      run_end = c + 1;
+      lane.param_set[c] = param_set[k];
+      g.add_to_run(c, model[k], param_set[k]);
       // The history into the lanes here, where other work overlaps the wait for its cache line.
       const double* h = history + k * H;
       for (size_t s = 0; s < size_t(H); ++s) hl[s * kBlock + c] = h[s];
     }
-    if (runs) g.run_end[runs - 1] = uint32_t(run_end);
-    g.runs = runs;
+    g.end_runs();
   }
 
   // Pass 4 when every law takes the lanes call: per run of one model, its tangent histories turned in the lanes into
