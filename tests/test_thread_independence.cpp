@@ -7,7 +7,9 @@
 //  - the sums are the forces: every particle's force equals its pairs' forces added up directly (to rounding);
 //  - the pair list split unevenly among the threads (as the balance to the threads' speeds splits it), with the
 //    threads out of work taking over blocks of the others' ranges, gives the same run; the balance gives a thread
-//    twice as slow per pair half the other's share, and does not re-split on a few percent of timing noise.
+//    twice as slow per pair half the other's share, and does not re-split on a few percent of timing noise;
+//  - the passes over the particles give each thread the particles whose sums it completes (particle_split):
+//    every particle once, a continued one to the thread whose range holds its last pair.
 #define BOOST_TEST_MODULE thread_independence
 #include <boost/test/unit_test.hpp>
 #include <creepdem/errors.hpp>
@@ -24,6 +26,20 @@
 namespace creepdem {
 struct WorldTestAccess {
   static size_t continued_sums(const World& w) { return w.continued_.size(); }
+  static ParticleSplit particle_split(const World& w) { return w.particle_split(); }
+  // The thread whose range of the pair list holds pair k, for the World's split (blocks of 64 pairs: forces.cpp).
+  static size_t range_of(const World& w, size_t k) {
+    size_t t = 0;
+    while (t + 1 < w.split_threads_ && k >= w.split_block_start_[t + 1] * 64) ++t;
+    return t;
+  }
+  // The thread that should complete (and move) particle p: the one whose range holds its last pair; for a
+  // particle without pairs, the thread of its index range.
+  static size_t completer(const World& w, size_t p) {
+    const uint32_t e0 = w.particle_incidence_start_[p], e1 = w.particle_incidence_start_[p + 1];
+    if (e0 == e1) return p * w.split_threads_ / w.particles.size();
+    return range_of(w, w.particle_incidence_[e1 - 1] & ~kIncidenceJSide);
+  }
   // One balance step as after a force evaluation whose pair loop took `seconds_per_block[t]` per block on
   // thread t (times a noise factor); the split is redone at once when the balance asks for it.
   static void balance(World& w, const std::vector<double>& seconds_per_block, double noise = 1) {
@@ -278,6 +294,53 @@ BOOST_AUTO_TEST_CASE(the_pair_list_in_cell_order_leaves_few_continued_sums) {
                                                                         << by_index.continued << " in index order");
   BOOST_TEST(two.continued > 0u);
   BOOST_TEST(8 * two.continued < by_index.continued);
+}
+
+// Each thread moves the particles whose sums it completes: with an uneven three-way split of the shaken lattice
+// (and 16 spheres far from any other, which have no pairs), every particle is in exactly one thread's list,
+// that of the range holding its last pair, in ascending order; without a split for the team (another team
+// size), index ranges cover every particle once.
+BOOST_AUTO_TEST_CASE(each_thread_moves_the_particles_whose_sums_it_completes) {
+  omp_set_num_threads(3);
+  World w = shaken_lattice(linear_plugin());
+  for (int a = 0; a < 16; ++a) w.particles.add_sphere(Vec3(0.1 + 0.01 * a, 0.1, 0.1), 0.1e-3, kDensity, kAggregate);
+  w.invalidate_pairs();
+  w.balance_threads = false, w.set_thread_shares({0.5, 0.2, 0.3});
+  w.run(2);
+  const ParticleSplit split = WorldTestAccess::particle_split(w);
+  BOOST_REQUIRE(split.list != nullptr);
+  BOOST_TEST(split.threads == 3u);
+  const size_t n = w.particles.size();
+  std::vector<int> seen(n, 0);
+  size_t wrong_thread = 0, unordered = 0, per_thread[3] = {0, 0, 0};
+  for (size_t t = 0; t < 3; ++t) {
+    size_t last = 0;
+    bool first = true;
+    const ParticleSplit::Part part = split.part(t, 3);
+    for (size_t e = part.begin; e < part.end; ++e) {
+      const size_t p = part.particle(e);
+      ++seen[p], ++per_thread[t];
+      wrong_thread += WorldTestAccess::completer(w, p) != t;
+      unordered += !first && p <= last;
+      last = p, first = false;
+    }
+  }
+  BOOST_TEST_MESSAGE("particles per thread: " << per_thread[0] << ", " << per_thread[1] << ", " << per_thread[2]
+                                              << "; continued sums " << WorldTestAccess::continued_sums(w));
+  BOOST_TEST(std::count(seen.begin(), seen.end(), 1) == std::ptrdiff_t(n));
+  BOOST_TEST(wrong_thread == 0u);
+  BOOST_TEST(unordered == 0u);
+  BOOST_TEST(WorldTestAccess::continued_sums(w) > 0u);
+  for (size_t t = 0; t < 3; ++t) BOOST_TEST(per_thread[t] > 0u);
+  // Another team size: index ranges.
+  for (size_t nt : {1u, 2u, 4u}) {
+    std::vector<int> covered(n, 0);
+    for (size_t t = 0; t < nt; ++t) {
+      const ParticleSplit::Part part = split.part(t, nt);
+      for (size_t e = part.begin; e < part.end; ++e) ++covered[part.particle(e)];
+    }
+    BOOST_TEST(std::count(covered.begin(), covered.end(), 1) == std::ptrdiff_t(n));
+  }
 }
 
 BOOST_AUTO_TEST_CASE(a_large_pair_list_split_any_way_gives_the_same_run) {

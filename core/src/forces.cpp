@@ -25,6 +25,11 @@
 // (balance_split), so that a thread on a slower or shared core gets fewer pairs; and a thread out of work takes
 // blocks from the back of another's range, storing their pairs' forces for that range's thread to add in pair
 // order (BlockRange, apply_stored), so that a thread slowed down within one evaluation holds no one up.
+// The passes over the particles (the integration, the neighbour check, the contact masses below) give each
+// thread the particles whose sums it completes (World::particle_split): a particle's position, velocity, force
+// and torque then stay in one core's caches from step to step, except at the ranges' borders. (Index ranges,
+// which differ from the pair list's ranges by the particles near a border and across a periodic face, made the
+// pair loop and the continued sums wait on lines held by the other core: 5% of a two-thread step.)
 //
 // The kernel reads raw arrays copied into locals (PairKernel) and works on plain 3-vectors held in registers:
 // the contact law is an opaque call, after which the compiler must otherwise reload everything it cannot
@@ -62,9 +67,8 @@ inline void subtract_from(double* p, V3 v) { p[0] -= v.x, p[1] -= v.y, p[2] -= v
 // Pairs per block: the block's geometry stays in L1.
 constexpr size_t kBlock = 64;
 
-// On two or more threads: blocks a thread takes at once from the front of its own range, and continued sums
-// handed out at once after the loop.
-constexpr size_t kOwnChunk = 4, kContinuedChunk = 32;
+// On two or more threads: blocks a thread takes at once from the front of its own range.
+constexpr size_t kOwnChunk = 4;
 // The thread number of a kernel whose pairs are in no thread's sums (blocks taken from another thread's range):
 // first_owner never equals it.
 constexpr uint32_t kNoThread = UINT32_MAX;
@@ -797,20 +801,49 @@ void World::split_sums(size_t threads) {
   };
   first_owner_.assign(n, 0);
   continued_flag_.assign(n, 0);
-  continued_.clear(), continued_from_.clear();
+  std::vector<uint32_t> completer(n), continued(0), continued_from(0), continued_thread(0);
   for (size_t p = 0; p < n; ++p) {
     const uint32_t e0 = particle_incidence_start_[p], e1 = particle_incidence_start_[p + 1];
-    if (e0 == e1) continue;  // no pairs: thread 0 clears its sums
+    if (e0 == e1) {  // no pairs: the thread of its index range clears (and moves) it
+      first_owner_[p] = completer[p] = uint32_t(p * threads / n);
+      continue;
+    }
     // The entries are in pair order: the first and last pair bound the ranges the particle's pairs lie in.
     const size_t first = owner(particle_incidence_[e0] & ~kIncidenceJSide);
-    first_owner_[p] = uint32_t(first);
-    if (owner(particle_incidence_[e1 - 1] & ~kIncidenceJSide) == first) continue;
+    const size_t last = owner(particle_incidence_[e1 - 1] & ~kIncidenceJSide);
+    first_owner_[p] = uint32_t(first), completer[p] = uint32_t(last);
+    if (last == first) continue;
     uint32_t e = e0;
     while ((particle_incidence_[e] & ~kIncidenceJSide) < range_start[first + 1]) ++e;
-    continued_.push_back(uint32_t(p)), continued_from_.push_back(e);
+    continued.push_back(uint32_t(p)), continued_from.push_back(e), continued_thread.push_back(uint32_t(last));
     continued_flag_[p] = 1;
   }
+  // Grouped by thread, in their order within each group (a counting sort).
+  const auto group = [threads](const std::vector<uint32_t>& thread_of, std::vector<uint32_t>& start,
+                               std::vector<uint32_t>& order) {
+    start.assign(threads + 1, 0);
+    for (uint32_t t : thread_of) ++start[t + 1];
+    for (size_t t = 0; t < threads; ++t) start[t + 1] += start[t];
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    order.resize(thread_of.size());
+    for (size_t r = 0; r < thread_of.size(); ++r) order[fill[thread_of[r]]++] = uint32_t(r);
+  };
+  group(first_owner_, first_owned_start_, first_owned_);
+  group(completer, owned_start_, owned_);
+  std::vector<uint32_t> by_thread;
+  group(continued_thread, continued_start_, by_thread);
+  continued_.resize(by_thread.size()), continued_from_.resize(by_thread.size());
+  for (size_t r = 0; r < by_thread.size(); ++r)
+    continued_[r] = continued[by_thread[r]], continued_from_[r] = continued_from[by_thread[r]];
   split_threads_ = threads;
+}
+
+ParticleSplit World::particle_split() const {
+  ParticleSplit s;
+  s.count = particles.size();
+  if (split_threads_ > 1 && owned_.size() == s.count && owned_start_.size() == split_threads_ + 1)
+    s.start = owned_start_.data(), s.list = owned_.data(), s.threads = split_threads_;
+  return s;
 }
 
 void World::set_thread_shares(std::vector<double> shares) {
@@ -907,7 +940,7 @@ void World::compute_forces() {
   std::unique_ptr<std::atomic<uint8_t>[]> stored(nranges ? new std::atomic<uint8_t>[nblocks] : nullptr);
   for (size_t t = 0; t < nranges; ++t) ranges[t].reset(split_block_start_[t], split_block_start_[t + 1]);
   for (size_t b = 0; b < nblocks; ++b) stored[b].store(0, std::memory_order_relaxed);
-  std::atomic<size_t> next_continued{0};
+  const ParticleSplit split = particle_split();
   std::atomic<uint64_t> blocks_taken_over{0};
   // A particle's weight is added once its sum is complete (the order of one thread's run).
   auto add_weight = [&](size_t p) { P.force[p] += P.mass[p] * settings.gravity; };
@@ -919,9 +952,10 @@ void World::compute_forces() {
     BlockGeometry g;
     if (kernel.lanes) g.history_lanes.assign(kBlock * size_t(pairs.history_stride), 0.0);
     // The masses the contacts see, once per evaluation (clumps form and spheres grow between evaluations),
-    // instead of a clump lookup for each side of every contact.
-#pragma omp for schedule(static)
-    for (size_t p = 0; p < nparticles; ++p) body_mass_[p] = contact_mass(p);
+    // instead of a clump lookup for each side of every contact; each by the thread that moves the particle.
+    const ParticleSplit::Part moved = split.part(t, nt);
+    for (size_t e = moved.begin; e < moved.end; ++e) body_mass_[moved.particle(e)] = contact_mass(moved.particle(e));
+#pragma omp barrier
     // A team of another size than the split's (a region nested in another, or limited) takes the one-thread
     // path on its first thread; the decision is the same for the whole team, so is the barrier below.
     if (nt == 1 || nt != split_threads_) {
@@ -939,8 +973,9 @@ void World::compute_forces() {
       // So a thread slowed down for a while (another process on its core) leaves its work to the others, and
       // every sum is still the chain of its pairs in pair order.
       const double started = omp_get_wtime();
-      for (size_t p = 0; p < nparticles; ++p)
-        if (first_owner_[p] == t) P.force[p].setZero(), P.torque[p].setZero();
+      const uint32_t* const starts = first_owned_.data() + first_owned_start_[t];
+      const size_t nstarts = first_owned_start_[t + 1] - first_owned_start_[t];
+      for (size_t e = 0; e < nstarts; ++e) P.force[starts[e]].setZero(), P.torque[starts[e]].setZero();
       size_t first, taken, blocks = 0;
       for (; ranges[t].take(false, kOwnChunk, first, taken); blocks += taken)
         pair_loop_share(mine, first, first + taken, np, g);
@@ -964,17 +999,17 @@ void World::compute_forces() {
       }
       if (t == 0) shared_loop = true;
       if (gravity)
-        for (size_t p = 0; p < nparticles; ++p)
-          if (first_owner_[p] == t && !continued_flag_[p]) add_weight(p);
+        for (size_t e = 0; e < nstarts; ++e)
+          if (!continued_flag_[starts[e]]) add_weight(starts[e]);
 #pragma omp barrier
-      // The continued sums, a chunk at a time to whichever thread is free (each particle's chain is its own).
-      const size_t nc = continued_.size();
-      for (size_t r0; (r0 = next_continued.fetch_add(kContinuedChunk, std::memory_order_relaxed)) < nc;) {
-        const size_t r1 = std::min(nc, r0 + kContinuedChunk);
-        continued_particles(sums, continued_.data(), continued_from_.data(), r0, r1);
-        if (gravity)
-          for (size_t r = r0; r < r1; ++r) add_weight(continued_[r]);
-      }
+      // The continued sums: each thread those whose last pairs its range holds (their terms are in its caches;
+      // the same thread moves them next). Each particle's chain is its own. (Handed out in chunks to whichever
+      // thread was free, as they were, or taken from the back of a late thread's part, their terms were loaded
+      // from the other core: two threads ran 2% slower than with each thread on its own part.)
+      const size_t r0 = continued_start_[t], r1 = continued_start_[t + 1];
+      continued_particles(sums, continued_.data(), continued_from_.data(), r0, r1);
+      if (gravity)
+        for (size_t r = r0; r < r1; ++r) add_weight(continued_[r]);
     }
   }
   if (unassigned) {

@@ -62,30 +62,34 @@ BoxRemap remap_at(const BoxDeformation& D, const PeriodicBox& box, double time) 
 // rotation and a deforming box: each free particle's second half kick, its position remapped with the box, the
 // next step's first half kick and drift, the same operations in the same order as step()'s passes.
 template <bool Damping, bool Rotation, bool Remap>
-void between_steps_pass(Particles& P, double h, double dt, double alpha, const BoxRemap& remap, int threads) {
-  const size_t n = P.size();
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (size_t p = 0; p < n; ++p) {
-    Vec3 x = P.pos[p];
-    if constexpr (Remap) remap.apply(x);
-    if (P.fixed[p] || P.clump[p] >= 0) {  // moved by the deformation only (members: then by their clump)
-      if constexpr (Remap) P.pos[p] = x;
-      continue;
-    }
-    const double hm = h / P.mass[p];
-    const Vec3 f = P.force[p];
-    Vec3 v = P.vel[p];
-    v = half_kicked<Damping>(v, f, hm, alpha);  // this step's second half kick
-    v = half_kicked<Damping>(v, f, hm, alpha);  // the next step's first half kick, with the same force
-    P.vel[p] = v;
-    P.pos[p] = x + dt * v;
-    if constexpr (Rotation) {
-      const double hi = h / P.inertia[p];
-      const Vec3 t = P.torque[p];
-      Vec3 w = P.omega[p];
-      w = half_kicked<Damping>(w, t, hi, alpha);
-      w = half_kicked<Damping>(w, t, hi, alpha);
-      P.omega[p] = w;
+void between_steps_pass(Particles& P, double h, double dt, double alpha, const BoxRemap& remap,
+                        const ParticleSplit& split, int threads) {
+#pragma omp parallel num_threads(threads)
+  {
+    const ParticleSplit::Part mine = split.part(size_t(omp_get_thread_num()), size_t(omp_get_num_threads()));
+    for (size_t e = mine.begin; e < mine.end; ++e) {
+      const size_t p = mine.particle(e);
+      Vec3 x = P.pos[p];
+      if constexpr (Remap) remap.apply(x);
+      if (P.fixed[p] || P.clump[p] >= 0) {  // moved by the deformation only (members: then by their clump)
+        if constexpr (Remap) P.pos[p] = x;
+        continue;
+      }
+      const double hm = h / P.mass[p];
+      const Vec3 f = P.force[p];
+      Vec3 v = P.vel[p];
+      v = half_kicked<Damping>(v, f, hm, alpha);  // this step's second half kick
+      v = half_kicked<Damping>(v, f, hm, alpha);  // the next step's first half kick, with the same force
+      P.vel[p] = v;
+      P.pos[p] = x + dt * v;
+      if constexpr (Rotation) {
+        const double hi = h / P.inertia[p];
+        const Vec3 t = P.torque[p];
+        Vec3 w = P.omega[p];
+        w = half_kicked<Damping>(w, t, hi, alpha);
+        w = half_kicked<Damping>(w, t, hi, alpha);
+        P.omega[p] = w;
+      }
     }
   }
 }
@@ -113,9 +117,12 @@ void World::deform_box() {
   if (!box_deformation_.active()) return;
   const BoxRemap r = remap_at(box_deformation_, box, time);
   auto& pos = particles.pos;
-  const size_t n = pos.size();
-#pragma omp parallel for schedule(static) num_threads(step_threads())
-  for (size_t p = 0; p < n; ++p) r.apply(pos[p]);
+  const ParticleSplit split = particle_split();
+#pragma omp parallel num_threads(step_threads())
+  {
+    const ParticleSplit::Part mine = split.part(size_t(omp_get_thread_num()), size_t(omp_get_num_threads()));
+    for (size_t e = mine.begin; e < mine.end; ++e) r.apply(pos[mine.particle(e)]);
+  }
   remap_clumps_and_box(clumps, box, r);
 }
 
@@ -146,30 +153,33 @@ void World::second_half_of_bodies() {
   integrate_clump_rotations(h, false);
 }
 
-void World::integrate_first_half() {
-  auto& P = particles;
-  const double h = 0.5 * settings.dt, dt = settings.dt, alpha = settings.local_damping;
-  const size_t n = P.size();
-#pragma omp parallel for schedule(static) num_threads(step_threads())
-  for (size_t p = 0; p < n; ++p) {
-    if (P.fixed[p] || P.clump[p] >= 0) continue;
-    P.vel[p] = half_kicked(P.vel[p], P.force[p], h / P.mass[p], alpha);
-    P.pos[p] += dt * P.vel[p];
-    if (settings.rotation) P.omega[p] = half_kicked(P.omega[p], P.torque[p], h / P.inertia[p], alpha);
+namespace {
+// Every free particle's half kick of h (velocity and, with rotation, spin), then its drift over `drift` (0: none).
+void half_kick_particles(Particles& P, const ParticleSplit& split, int threads, double h, double drift,
+                         double alpha, bool rotation) {
+#pragma omp parallel num_threads(threads)
+  {
+    const ParticleSplit::Part mine = split.part(size_t(omp_get_thread_num()), size_t(omp_get_num_threads()));
+    for (size_t e = mine.begin; e < mine.end; ++e) {
+      const size_t p = mine.particle(e);
+      if (P.fixed[p] || P.clump[p] >= 0) continue;
+      P.vel[p] = half_kicked(P.vel[p], P.force[p], h / P.mass[p], alpha);
+      if (drift != 0) P.pos[p] += drift * P.vel[p];
+      if (rotation) P.omega[p] = half_kicked(P.omega[p], P.torque[p], h / P.inertia[p], alpha);
+    }
   }
+}
+}  // namespace
+
+void World::integrate_first_half() {
+  half_kick_particles(particles, particle_split(), step_threads(), 0.5 * settings.dt, settings.dt,
+                      settings.local_damping, settings.rotation);
   first_half_of_bodies();
 }
 
 void World::integrate_second_half() {
-  auto& P = particles;
-  const double h = 0.5 * settings.dt, alpha = settings.local_damping;
-  const size_t n = P.size();
-#pragma omp parallel for schedule(static) num_threads(step_threads())
-  for (size_t p = 0; p < n; ++p) {
-    if (P.fixed[p] || P.clump[p] >= 0) continue;
-    P.vel[p] = half_kicked(P.vel[p], P.force[p], h / P.mass[p], alpha);
-    if (settings.rotation) P.omega[p] = half_kicked(P.omega[p], P.torque[p], h / P.inertia[p], alpha);
-  }
+  half_kick_particles(particles, particle_split(), step_threads(), 0.5 * settings.dt, 0, settings.local_damping,
+                      settings.rotation);
   second_half_of_bodies();
   sync_clump_members();
 }
@@ -199,13 +209,13 @@ void World::integrate_between_steps() {
   const BoxRemap remap = remap_at(box_deformation_, box, time);
   const bool damping = alpha != 0, deforming = box_deformation_.active();
   // The pass compiled for each case, so that the common one (no damping, no deformation) carries no tests.
-  using Pass = void (*)(Particles&, double, double, double, const BoxRemap&, int);
+  using Pass = void (*)(Particles&, double, double, double, const BoxRemap&, const ParticleSplit&, int);
   static constexpr Pass passes[8] = {
       between_steps_pass<false, false, false>, between_steps_pass<false, false, true>,
       between_steps_pass<false, true, false>,  between_steps_pass<false, true, true>,
       between_steps_pass<true, false, false>,  between_steps_pass<true, false, true>,
       between_steps_pass<true, true, false>,   between_steps_pass<true, true, true>};
-  passes[4 * damping + 2 * settings.rotation + deforming](P, h, dt, alpha, remap, step_threads());
+  passes[4 * damping + 2 * settings.rotation + deforming](P, h, dt, alpha, remap, particle_split(), step_threads());
   // The bodies as in integrate_second_half, the walls, the box, then as in integrate_first_half. The members'
   // sync after the second half is left out: nothing reads them before the first half's sync overwrites them.
   second_half_of_bodies();

@@ -27,9 +27,15 @@ bool World::needs_rebuild() const {
   // The largest squared displacement since the last rebuild (a max is exact in any order, so the parallel
   // reduction is deterministic); one square root at the end.
   double max2 = 0;
-  const size_t n = P.size();
-#pragma omp parallel for schedule(static) reduction(max : max2) num_threads(step_threads())
-  for (size_t p = 0; p < n; ++p) max2 = std::max(max2, (P.pos[p] - build_pos_[p]).squaredNorm());
+  const ParticleSplit split = particle_split();
+#pragma omp parallel reduction(max : max2) num_threads(step_threads())
+  {
+    const ParticleSplit::Part mine = split.part(size_t(omp_get_thread_num()), size_t(omp_get_num_threads()));
+    for (size_t e = mine.begin; e < mine.end; ++e) {
+      const size_t p = mine.particle(e);
+      max2 = std::max(max2, (P.pos[p] - build_pos_[p]).squaredNorm());
+    }
+  }
   double wall_move = 0;
   for (size_t w = 0; w < walls.size(); ++w)
     wall_move = std::max(wall_move, std::abs((walls[w].point - build_wall_pos_[w]).dot(walls[w].normal)));

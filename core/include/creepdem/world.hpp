@@ -39,6 +39,28 @@ struct Particles {
   void clear_forces();
 };
 
+// The particles divided among a team of threads for the passes over them (integration, the neighbour check, the
+// contact masses): thread t of a team of nt takes list[start[t] .. start[t + 1]), in ascending order, when the
+// division is for a team of that size; otherwise the index range [count t / nt, count (t + 1) / nt). Any
+// division gives the same results (each particle's update is its own); World::particle_split's follows the
+// force loop's, so that a particle's data stay in the caches of the core that sums its forces.
+struct ParticleSplit {
+  const uint32_t* start = nullptr;
+  const uint32_t* list = nullptr;
+  size_t threads = 0, count = 0;
+
+  // Thread t's particles: particle(e) for e in [begin, end).
+  struct Part {
+    const uint32_t* list;
+    size_t begin, end;
+    size_t particle(size_t e) const { return list ? size_t(list[e]) : e; }
+  };
+  Part part(size_t t, size_t nt) const {
+    if (list && nt == threads) return {list, start[t], start[t + 1]};
+    return {nullptr, count * t / nt, count * (t + 1) / nt};
+  }
+};
+
 // A rigid body made of overlapping member spheres (an irregular aggregate).
 struct Clump {
   std::vector<int32_t> members;  // particle indices
@@ -282,14 +304,22 @@ class World {
   size_t incidence_pairs_ = 0;
   bool incidence_valid_ = false;
   void build_incidence();
+  // The split of the particles among the threads that the force loop's split of the sums implies (each thread
+  // the particles whose sums it completes), or index ranges when there is none for this many particles.
+  ParticleSplit particle_split() const;
   // Each particle's contact_mass, refilled by every force evaluation.
   std::vector<double> body_mass_;
   // The force loop's split of the sums for a team of split_threads_ (0: not yet split): per particle the
-  // thread whose range of the pair list holds its first pair (it starts the particle's sum), and the
-  // particles with pairs in a later range too, with the incidence entry their sum goes on from after the loop.
+  // thread whose range of the pair list holds its first pair (it starts the particle's sum; a particle without
+  // pairs: the thread of its index range), and the particles with pairs in a later range too, with the
+  // incidence entry their sum goes on from after the loop, grouped by the thread whose range holds their last
+  // pair (continued_start_, split_threads_ + 1 entries), which completes them unless it is late. Each thread's
+  // particles, grouped by thread (split_threads_ + 1 starts each): those it starts (first_owned_) and those it
+  // completes (owned_: particle_split).
   std::vector<uint32_t> first_owner_;
-  std::vector<uint32_t> continued_, continued_from_;
+  std::vector<uint32_t> continued_, continued_from_, continued_start_;
   std::vector<uint8_t> continued_flag_;
+  std::vector<uint32_t> first_owned_start_, first_owned_, owned_start_, owned_;
   size_t split_threads_ = 0;
   void split_sums(size_t threads);
   // Each thread's range of the pair list, as first blocks (split_threads_ + 1 entries, the last the block
