@@ -242,6 +242,7 @@ struct PairKernel {
   int H;
   double *F, *T;                // the particles' force and torque sums
   const uint32_t* first_owner;  // per particle: the thread whose range holds its first pair
+  const uint8_t* interior;      // per block: every side of its pairs is summed by its range's thread
   uint32_t thread;              // this thread
   // the rest of the world
   const Wall* walls;
@@ -702,20 +703,29 @@ struct ForceSums {
 #define CREEPDEM_KERNEL_CLONES
 #endif
 
-// All passes over the blocks [b0, b1) of pairs; kSole: a team of one thread.
+// All passes over the blocks [b0, b1) of pairs; kSole: a team of one thread. A block of a thread's own range
+// whose every side that thread sums (most blocks: all but those near the range's ends) adds to the sums as the
+// sole thread does, without a test per side.
 template <bool kSole>
 inline void process_blocks(const PairKernel& kernel, size_t b0, size_t b1, size_t np, BlockGeometry& g) {
   for (size_t b = b0; b < b1; ++b) {
+    const bool sole = kSole || (kernel.interior && kernel.interior[b] && kernel.thread != kNoThread);
     kernel.geometry(b * kBlock, std::min(np, (b + 1) * kBlock), g);
     kernel.separations(g);
     if (kernel.lanes) {
       kernel.prepare_lanes(g);
       kernel.laws_lanes(g);
-      kernel.template apply<kSole, true>(g);
+      if (sole)
+        kernel.template apply<true, true>(g);
+      else
+        kernel.template apply<false, true>(g);
     } else {
       kernel.prepare(g);
       kernel.laws(g);
-      kernel.template apply<kSole, false>(g);
+      if (sole)
+        kernel.template apply<true, false>(g);
+      else
+        kernel.template apply<false, false>(g);
     }
   }
 }
@@ -830,6 +840,15 @@ void World::split_sums(size_t threads) {
   };
   group(first_owner_, first_owned_start_, first_owned_);
   group(completer, owned_start_, owned_);
+  // The blocks whose every side the range's own thread sums.
+  interior_blocks_.assign(nblocks, 0);
+  for (size_t t = 0; t < threads; ++t)
+    for (size_t b = split_block_start_[t]; b < split_block_start_[t + 1]; ++b) {
+      bool interior = true;
+      for (size_t k = b * kBlock; k < std::min(np, (b + 1) * kBlock) && interior; ++k)
+        interior = first_owner_[size_t(pairs.i[k])] == t && (pairs.j[k] < 0 || first_owner_[size_t(pairs.j[k])] == t);
+      interior_blocks_[b] = interior;
+    }
   std::vector<uint32_t> by_thread;
   group(continued_thread, continued_start_, by_thread);
   continued_.resize(by_thread.size()), continued_from_.resize(by_thread.size());
@@ -924,7 +943,8 @@ void World::compute_forces() {
                           {pairs.image[0].data(), pairs.image[1].data(), pairs.image[2].data()},
                           pairs.flags.data(), pairs.model.data(), pairs.param_set.data(), pairs.history.data(),
                           pairs.fn.data(), xyz(pairs.fs), xyz(pairs.normal), pairs.overlap.data(),
-                          pairs.history_stride, xyz(P.force), xyz(P.torque), first_owner_.data(), 0,
+                          pairs.history_stride, xyz(P.force), xyz(P.torque), first_owner_.data(),
+                          team > 1 ? interior_blocks_.data() : nullptr, 0,
                           walls.data(), models.data(), particle_assign, wall_assign,
                           box.enabled, V3{L[0], L[1], L[2]}, settings.dt, &unassigned, all_lanes};
   const ForceSums sums{pairs.fn.data(), xyz(pairs.fs), xyz(pairs.normal), pairs.overlap.data(), P.radius.data(),

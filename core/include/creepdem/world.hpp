@@ -320,6 +320,7 @@ class World {
   std::vector<uint32_t> continued_, continued_from_, continued_start_;
   std::vector<uint8_t> continued_flag_;
   std::vector<uint32_t> first_owned_start_, first_owned_, owned_start_, owned_;
+  std::vector<uint8_t> interior_blocks_;  // per block of the pair list: every side summed by its range's thread
   size_t split_threads_ = 0;
   void split_sums(size_t threads);
   // Each thread's range of the pair list, as first blocks (split_threads_ + 1 entries, the last the block
