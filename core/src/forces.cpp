@@ -29,7 +29,7 @@
 // thread the particles whose sums it completes (World::particle_split): a particle's position, velocity, force
 // and torque then stay in one core's caches from step to step, except at the ranges' borders. (Index ranges,
 // which differ from the pair list's ranges by the particles near a border and across a periodic face, made the
-// pair loop and the continued sums wait on lines held by the other core: 5% of a two-thread step.)
+// pair loop and the continued sums wait on lines held by the other core: 4% of a two-thread step.)
 //
 // The kernel reads raw arrays copied into locals (PairKernel) and works on plain 3-vectors held in registers:
 // the contact law is an opaque call, after which the compiler must otherwise reload everything it cannot

@@ -154,8 +154,8 @@ void World::second_half_of_bodies() {
 }
 
 namespace {
-// Every free particle's half kick of h (velocity and, with rotation, spin), then its drift over `drift` (0: none).
-void half_kick_particles(Particles& P, const ParticleSplit& split, int threads, double h, double drift,
+// Every free particle's half kick of h (velocity and, with rotation, spin), then, with `drift`, its drift over dt.
+void half_kick_particles(Particles& P, const ParticleSplit& split, int threads, double h, bool drift, double dt,
                          double alpha, bool rotation) {
 #pragma omp parallel num_threads(threads)
   {
@@ -164,7 +164,7 @@ void half_kick_particles(Particles& P, const ParticleSplit& split, int threads, 
       const size_t p = mine.particle(e);
       if (P.fixed[p] || P.clump[p] >= 0) continue;
       P.vel[p] = half_kicked(P.vel[p], P.force[p], h / P.mass[p], alpha);
-      if (drift != 0) P.pos[p] += drift * P.vel[p];
+      if (drift) P.pos[p] += dt * P.vel[p];
       if (rotation) P.omega[p] = half_kicked(P.omega[p], P.torque[p], h / P.inertia[p], alpha);
     }
   }
@@ -172,14 +172,14 @@ void half_kick_particles(Particles& P, const ParticleSplit& split, int threads, 
 }  // namespace
 
 void World::integrate_first_half() {
-  half_kick_particles(particles, particle_split(), step_threads(), 0.5 * settings.dt, settings.dt,
+  half_kick_particles(particles, particle_split(), step_threads(), 0.5 * settings.dt, true, settings.dt,
                       settings.local_damping, settings.rotation);
   first_half_of_bodies();
 }
 
 void World::integrate_second_half() {
-  half_kick_particles(particles, particle_split(), step_threads(), 0.5 * settings.dt, 0, settings.local_damping,
-                      settings.rotation);
+  half_kick_particles(particles, particle_split(), step_threads(), 0.5 * settings.dt, false, settings.dt,
+                      settings.local_damping, settings.rotation);
   second_half_of_bodies();
   sync_clump_members();
 }

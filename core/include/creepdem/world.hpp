@@ -313,7 +313,7 @@ class World {
   // thread whose range of the pair list holds its first pair (it starts the particle's sum; a particle without
   // pairs: the thread of its index range), and the particles with pairs in a later range too, with the
   // incidence entry their sum goes on from after the loop, grouped by the thread whose range holds their last
-  // pair (continued_start_, split_threads_ + 1 entries), which completes them unless it is late. Each thread's
+  // pair (continued_start_, split_threads_ + 1 entries), which completes them after the loop. Each thread's
   // particles, grouped by thread (split_threads_ + 1 starts each): those it starts (first_owned_) and those it
   // completes (owned_: particle_split).
   std::vector<uint32_t> first_owner_;
