@@ -39,6 +39,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include "counting_sort.hpp"
 #include "small_angle.hpp"
 
 #include <algorithm>
@@ -828,18 +829,9 @@ void World::split_sums(size_t threads) {
     continued.push_back(uint32_t(p)), continued_from.push_back(e), continued_thread.push_back(uint32_t(last));
     continued_flag_[p] = 1;
   }
-  // Grouped by thread, in their order within each group (a counting sort).
-  const auto group = [threads](const std::vector<uint32_t>& thread_of, std::vector<uint32_t>& start,
-                               std::vector<uint32_t>& order) {
-    start.assign(threads + 1, 0);
-    for (uint32_t t : thread_of) ++start[t + 1];
-    for (size_t t = 0; t < threads; ++t) start[t + 1] += start[t];
-    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-    order.resize(thread_of.size());
-    for (size_t r = 0; r < thread_of.size(); ++r) order[fill[thread_of[r]]++] = uint32_t(r);
-  };
-  group(first_owner_, first_owned_start_, first_owned_);
-  group(completer, owned_start_, owned_);
+  // Grouped by thread, in their order within each group.
+  counting_sort(first_owner_, threads, first_owned_start_, first_owned_);
+  counting_sort(completer, threads, owned_start_, owned_);
   // The blocks whose every side the range's own thread sums.
   interior_blocks_.assign(nblocks, 0);
   for (size_t t = 0; t < threads; ++t)
@@ -850,7 +842,7 @@ void World::split_sums(size_t threads) {
       interior_blocks_[b] = interior;
     }
   std::vector<uint32_t> by_thread;
-  group(continued_thread, continued_start_, by_thread);
+  counting_sort(continued_thread, threads, continued_start_, by_thread);
   continued_.resize(by_thread.size()), continued_from_.resize(by_thread.size());
   for (size_t r = 0; r < by_thread.size(); ++r)
     continued_[r] = continued[by_thread[r]], continued_from_[r] = continued_from[by_thread[r]];
