@@ -46,6 +46,7 @@
 #include <atomic>
 #include <memory>
 #include <thread>
+#include <utility>
 #include <cmath>
 
 namespace creepdem {
@@ -214,6 +215,26 @@ struct BlockGeometry {
     if (runs) run_end[runs - 1] = uint32_t(run_close);
   }
 };
+
+// A contact's H history values copied between its row of the pair list (consecutive) and the block's lanes (value s
+// at s * kBlock): H loads and stores for the strides the models have (1 to 12), where the loop over a run-time H
+// was a sixth of the pair loop's instructions (callgrind, the Hooke box).
+template <size_t kH>
+inline void copy_history_fixed(const double* __restrict from, size_t from_step, double* __restrict to, size_t to_step) {
+  for (size_t s = 0; s < kH; ++s) to[s * to_step] = from[s * from_step];
+}
+template <size_t... kHs>
+inline void copy_history_for(size_t H, const double* from, size_t from_step, double* to, size_t to_step,
+                             std::index_sequence<kHs...>) {
+  if (!((H == kHs + 1 && (copy_history_fixed<kHs + 1>(from, from_step, to, to_step), true)) || ...))
+    for (size_t s = 0; s < H; ++s) to[s * to_step] = from[s * from_step];
+}
+inline void history_to_lanes(const double* row, size_t H, double* lanes) {
+  copy_history_for(H, row, 1, lanes, kBlock, std::make_index_sequence<12>{});
+}
+inline void history_from_lanes(const double* lanes, size_t H, double* row) {
+  copy_history_for(H, lanes, kBlock, row, 1, std::make_index_sequence<12>{});
+}
 
 // The x, y, z of consecutive vectors as one array of doubles (Vec3 is three packed doubles).
 inline double* xyz(Vec3* v) { return v ? v->data() : nullptr; }
@@ -538,8 +559,7 @@ struct PairKernel {
       lane.param_set[c] = param_set[k];
       g.add_to_run(c, model[k], param_set[k]);
       // The history into the lanes here, where other work overlaps the wait for its cache line.
-      const double* h = history + k * H;
-      for (size_t s = 0; s < size_t(H); ++s) hl[s * kBlock + c] = h[s];
+      history_to_lanes(history + k * H, size_t(H), hl + c);
     }
     g.end_runs();
   }
@@ -597,11 +617,7 @@ struct PairKernel {
         store(fs + 3 * k, {0, 0, 0});
         continue;
       }
-      if constexpr (kLanes) {  // the history back from the lanes
-        double* h = history + k * H;
-        const double* hl = g.history_lanes.data();
-        for (size_t s = 0; s < size_t(H); ++s) h[s] = hl[s * kBlock + c];
-      }
+      if constexpr (kLanes) history_from_lanes(g.history_lanes.data() + c, size_t(H), history + k * H);
       const int32_t i = pi[k], j = pj[k];
       const V3 n = g.normal[c];
       const double ov = g.overlap[c];
@@ -690,16 +706,18 @@ struct ForceSums {
   }
 };
 
-// In a baseline x86-64 build with GCC the functions below are compiled twice, for the baseline instruction set
-// and for AVX2/FMA (x86-64-v3), and the loader picks the one the CPU runs (an ifunc): the default build stays
-// portable and still gets three-operand and fused instructions (14% fewer instructions, about 5% less time
-// here). Builds that already target AVX2 (CREEPDEM_NATIVE) skip it. `flatten` inlines every pass into each
+// In a baseline x86-64 build with GCC the functions below are compiled three times, for the baseline instruction
+// set, for AVX2/FMA (x86-64-v3) and for AVX-512 (x86-64-v4), and the loader picks the best the CPU runs (an
+// ifunc): the default build stays portable and still gets three-operand and fused instructions (14% fewer
+// instructions, about 5% less time here than the baseline), and AVX-512's another 4% (1,500 steps of the Hooke
+// box on one and on two threads, alternating with the build before, 2026-12-25; the same bits as the AVX2
+// clone's). Builds that already target AVX2 (CREEPDEM_NATIVE) skip it. `flatten` inlines every pass into each
 // clone: a pass left out of line (the history pass was) is compiled for the baseline only, and its vectorised
 // loop then runs two lanes wide instead of four. The sums after the loop are compiled the same way, so that
 // one expression gives one number in both.
 #if defined(__x86_64__) && defined(__ELF__) && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && \
     !defined(__AVX2__)
-#define CREEPDEM_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
+#define CREEPDEM_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), flatten))
 #else
 #define CREEPDEM_KERNEL_CLONES
 #endif

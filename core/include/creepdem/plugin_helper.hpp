@@ -27,13 +27,14 @@
 #include <iterator>
 #include <string>
 
-// For a law's compute_lanes: the function compiled twice, for the baseline instruction set and for AVX2/FMA
-// (x86-64-v3), and the loader picks the one the processor runs (GCC on x86-64 ELF; elsewhere the macro is empty),
-// so that a plugin built for any x86-64 still computes four contacts at once where it can. Compile the file with
-// -ffp-contract=off: fused multiply-adds in the AVX2 clone alone would make it differ from compute.
+// For a law's compute_lanes: the function compiled three times, for the baseline instruction set, for AVX2/FMA
+// (x86-64-v3) and for AVX-512 (x86-64-v4), and the loader picks the best the processor runs (GCC on x86-64 ELF;
+// elsewhere the macro is empty), so that a plugin built for any x86-64 still computes several contacts at once
+// where it can. Compile the file with -ffp-contract=off: fused multiply-adds in a vector clone alone would make
+// it differ from compute.
 #if defined(__x86_64__) && defined(__ELF__) && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && \
     !defined(__AVX2__)
-#define CREEPDEM_LANES_CLONES __attribute__((target_clones("arch=x86-64-v3", "default"), flatten))
+#define CREEPDEM_LANES_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), flatten))
 #else
 #define CREEPDEM_LANES_CLONES
 #endif
