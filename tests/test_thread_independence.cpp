@@ -27,10 +27,10 @@ namespace creepdem {
 struct WorldTestAccess {
   static size_t continued_sums(const World& w) { return w.continued_.size(); }
   static ParticleSplit particle_split(const World& w) { return w.particle_split(); }
-  // The thread whose range of the pair list holds pair k, for the World's split (blocks of 64 pairs: forces.cpp).
+  // The thread whose range of the pair list holds pair k, for the World's split (blocks of kPairBlock pairs).
   static size_t range_of(const World& w, size_t k) {
     size_t t = 0;
-    while (t + 1 < w.split_threads_ && k >= w.split_block_start_[t + 1] * 64) ++t;
+    while (t + 1 < w.split_threads_ && k >= w.split_block_start_[t + 1] * World::kPairBlock) ++t;
     return t;
   }
   // The thread that should complete (and move) particle p: the one whose range holds its last pair; for a
@@ -111,6 +111,10 @@ World settling_box(const LoadedPlugin& linear) {
 Settled settle(const LoadedPlugin& linear, int threads, const std::vector<double>& shares = {}) {
   omp_set_num_threads(threads);
   World w = settling_box(linear);
+  // A wide skin: candidate pairs enough for a split into ranges of whole blocks (World::kPairBlock pairs) to leave
+  // every thread a range, and borders whose particles continue their sums (the box's 2,700 spheres have some 300
+  // pairs at its own skin: two blocks).
+  w.settings.skin = 0.25e-3;
   if (!shares.empty()) w.balance_threads = false, w.set_thread_shares(shares);
   w.run(600);
   Settled s{w.particles.pos, w.particles.vel, w.particles.omega, {}, {}, w.neighbor_builds,
@@ -224,7 +228,7 @@ BOOST_AUTO_TEST_CASE(any_split_of_the_pair_list_gives_the_same_run) {
   }
 }
 
-// A cubic lattice of 4,096 touching spheres, shaken: a pair list of some hundreds of blocks to split.
+// A cubic lattice of 4,096 touching spheres, shaken: a pair list of 11,520 pairs (45 blocks) to split.
 World shaken_lattice(const LoadedPlugin& linear) {
   World w = settling_box(linear);
   w.particles = Particles{}, w.clumps.clear(), w.walls.clear();

@@ -1,7 +1,7 @@
 // The force loop: for every pair in the list, contact geometry and relative motion, the contact law
 // (a plugin, called through its C table), and the forces and torques on both sides.
 //
-// One parallel pass over the pair list (OpenMP, static schedule over blocks of 64 pairs). Per block:
+// One parallel pass over the pair list (OpenMP, static schedule over blocks of World::kPairBlock pairs). Per block:
 //   1. geometry: distance, overlap and normal of every pair; contacts and non-contacts are listed apart by
 //      index arithmetic, not a branch (whether two spheres touch is unpredictable, and a mispredicted branch
 //      per pair cost a third of the loop);
@@ -66,8 +66,8 @@ inline void store(double* p, V3 v) { p[0] = v.x, p[1] = v.y, p[2] = v.z; }
 inline void add_to(double* p, V3 v) { p[0] += v.x, p[1] += v.y, p[2] += v.z; }
 inline void subtract_from(double* p, V3 v) { p[0] -= v.x, p[1] -= v.y, p[2] -= v.z; }
 
-// Pairs per block: the block's geometry stays in L1.
-constexpr size_t kBlock = 64;
+// Pairs per block (World::kPairBlock): the block's working arrays stay in the core's L2.
+constexpr size_t kBlock = World::kPairBlock;
 
 // On two or more threads: blocks a thread takes at once from the front of its own range.
 constexpr size_t kOwnChunk = 4;

@@ -280,7 +280,11 @@ class World {
   // split), and how often it has been re-split to follow the threads' speeds (balance_threads).
   const std::vector<double>& thread_shares() const { return pair_shares_; }
   uint64_t thread_resplits() const { return pair_resplits_; }
-  // Blocks of 64 pairs a thread took from another's range so far (share_blocks).
+  // The force loop works on the pair list in blocks of this many pairs (forces.cpp): its per-block costs (the
+  // laws' calls, the vector loops' ends) spread over more contacts than at 64 (1,500 Hooke-box steps 8% less
+  // time on one thread at 256 than at 64, 6% on two; 512 no faster), its working arrays ~150 KB a thread.
+  static constexpr size_t kPairBlock = 256;
+  // Blocks of kPairBlock pairs a thread took from another's range so far (share_blocks).
   uint64_t blocks_taken_over() const { return blocks_taken_over_; }
   // Whether the force loop calls the contact laws on arrays (every model has ABI 1.2's compute_lanes: the relative
   // motion and the histories in lanes), else on input structs (forces.cpp).
