@@ -282,7 +282,7 @@ class World {
   uint64_t thread_resplits() const { return pair_resplits_; }
   // The force loop works on the pair list in blocks of this many pairs (forces.cpp): its per-block costs (the
   // laws' calls, the vector loops' ends) spread over more contacts than at 64 (1,500 Hooke-box steps 8% less
-  // time on one thread at 256 than at 64, 6% on two; 512 no faster), its working arrays ~150 KB a thread.
+  // time at 256 than at 64 on one thread and on two; 512 no faster), its working arrays ~140 KB a thread.
   static constexpr size_t kPairBlock = 256;
   // Blocks of kPairBlock pairs a thread took from another's range so far (share_blocks).
   uint64_t blocks_taken_over() const { return blocks_taken_over_; }
