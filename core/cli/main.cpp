@@ -1,5 +1,6 @@
 // The creepdem command line: one executable, one subcommand per job. Each subcommand lives in its own
 // file (cmd_*.cpp) and registers itself here.
+#include "blas_threads.hpp"
 #include "commands.hpp"
 
 #include <creepdem/errors.hpp>
@@ -9,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 int main(int argc, char** argv) {
+  creepdem::cli::quiet_blas_threads();
   CLI::App app{"creepdem: discrete element creep tests of asphalt mixtures"};
   app.require_subcommand(1);
   // Global options (--plugin-path) may also follow the subcommand: `creepdem plugins --plugin-path DIR`.
