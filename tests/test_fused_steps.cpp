@@ -2,7 +2,8 @@
 // particles between steps instead of two, three with a deforming box). It must be step() n times to the bit:
 //  - walls (one a servo), two-sphere clumps, a fixed sphere, gravity: with and without local damping and
 //    rotation, advance(300), advance in uneven runs and 300 step() calls give the same state, every bit, with
-//    neighbour rebuilds inside the runs;
+//    neighbour rebuilds inside the runs; and the same without the clumps (advance() then takes the largest
+//    displacement for the rebuild test from its pass between steps, not from a pass of its own);
 //  - a periodic box deformed along x and z (World::set_box_deformation): the same, and its lengths follow
 //    L0 exp(rate t) about the centre, with particles that touch nothing keeping their fractional coordinates;
 //  - the virial's contact part, now taken from the last force evaluation's normals and overlaps, equals the
@@ -38,8 +39,8 @@ int linear_model(World& w, double kn) {
 }
 
 // Spheres packed in layers into a 6 mm square column of walls, under a servo-controlled lid; every fifth
-// sphere has a partner in a clump, and one sphere on the floor is fixed.
-World walled_column(double damping, bool rotation) {
+// sphere has a partner in a clump (with_clumps), and one sphere on the floor is fixed.
+World walled_column(double damping, bool rotation, bool with_clumps = true) {
   World w;
   const int model = linear_model(w, 5e3);
   w.assign(kAggregate, kAggregate, model);
@@ -68,7 +69,7 @@ World walled_column(double damping, bool rotation) {
                      0.4e-3 + 0.75e-3 * layer);
         const int p = w.particles.add_sphere(x, r, kDensity, kAggregate);
         w.particles.vel[size_t(p)] = Vec3(u(rng), u(rng), u(rng)) * 0.02;
-        if (n % 5 == 0 && a < 6) w.add_clump({p, w.particles.add_sphere(x + Vec3(0.35e-3, 0, 0), 0.2e-3, kDensity,
+        if (with_clumps && n % 5 == 0 && a < 6) w.add_clump({p, w.particles.add_sphere(x + Vec3(0.35e-3, 0, 0), 0.2e-3, kDensity,
                                                                           kAggregate)},
                                               kDensity, 24);
       }
@@ -139,29 +140,30 @@ void one_at_a_time(World& w, uint64_t steps) {
 
 }  // namespace
 
-BOOST_AUTO_TEST_CASE(advance_is_step_repeated_to_the_bit_with_walls_clumps_and_a_fixed_sphere) {
-  for (const double damping : {0.0, 0.3})
-    for (const bool rotation : {true, false}) {
-      BOOST_TEST_CONTEXT("local damping " << damping << ", rotation " << rotation) {
-        World stepped = walled_column(damping, rotation), advanced = walled_column(damping, rotation),
-              in_runs = walled_column(damping, rotation);
-        for (World* w : {&stepped, &advanced, &in_runs}) w->compute_forces();
-        one_at_a_time(stepped, 300);
-        advanced.advance(300);
-        in_runs.advance(1), in_runs.advance(0), in_runs.advance(120), in_runs.advance(179);
-        // The scene does something: the lid has moved under its servo, the spheres have pushed apart.
-        BOOST_TEST(std::abs(stepped.walls.back().point.z() - 5e-3) > 1e-6);
-        const World start = walled_column(damping, rotation);
-        double moved = 0;
-        for (size_t p = 0; p < start.particles.size(); ++p)
-          moved = std::max(moved, (stepped.particles.pos[p] - start.particles.pos[p]).norm());
-        BOOST_TEST(moved > 1e-6);
-        BOOST_TEST(stepped.active_contacts() > 100u);
-        BOOST_TEST(stepped.neighbor_builds > 4u);
-        require_same_state(stepped, advanced);
-        require_same_state(stepped, in_runs);
+BOOST_AUTO_TEST_CASE(advance_is_step_repeated_to_the_bit_with_walls_a_fixed_sphere_and_clumps_or_none) {
+  for (const bool clumps : {true, false})
+    for (const double damping : {0.0, 0.3})
+      for (const bool rotation : {true, false}) {
+        BOOST_TEST_CONTEXT("clumps " << clumps << ", local damping " << damping << ", rotation " << rotation) {
+          World stepped = walled_column(damping, rotation, clumps), advanced = walled_column(damping, rotation, clumps),
+                in_runs = walled_column(damping, rotation, clumps);
+          for (World* w : {&stepped, &advanced, &in_runs}) w->compute_forces();
+          one_at_a_time(stepped, 300);
+          advanced.advance(300);
+          in_runs.advance(1), in_runs.advance(0), in_runs.advance(120), in_runs.advance(179);
+          // The scene does something: the lid has moved under its servo, the spheres have pushed apart.
+          BOOST_TEST(std::abs(stepped.walls.back().point.z() - 5e-3) > 1e-6);
+          const World start = walled_column(damping, rotation, clumps);
+          double moved = 0;
+          for (size_t p = 0; p < start.particles.size(); ++p)
+            moved = std::max(moved, (stepped.particles.pos[p] - start.particles.pos[p]).norm());
+          BOOST_TEST(moved > 1e-6);
+          BOOST_TEST(stepped.active_contacts() > 100u);
+          BOOST_TEST(stepped.neighbor_builds > 4u);
+          require_same_state(stepped, advanced);
+          require_same_state(stepped, in_runs);
+        }
       }
-    }
 }
 
 BOOST_AUTO_TEST_CASE(a_deforming_periodic_box_the_same_through_advance_and_step) {

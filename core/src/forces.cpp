@@ -929,9 +929,11 @@ void World::balance_split() {
   ++pair_resplits_;
 }
 
-void World::compute_forces() {
+void World::compute_forces() { evaluate_forces(nullptr, nullptr); }
+
+double World::evaluate_forces(const PartPass* after, const double* known_moved2) {
   auto& P = particles;
-  if (needs_rebuild()) rebuild_pairs();
+  if (needs_rebuild(known_moved2)) rebuild_pairs();
   for (auto& c : clumps) c.force.setZero(), c.torque.setZero();
 
   const size_t nparticles = P.size(), np = pairs.size(), nw = walls.size();
@@ -972,6 +974,7 @@ void World::compute_forces() {
   for (size_t b = 0; b < nblocks; ++b) stored[b].store(0, std::memory_order_relaxed);
   const ParticleSplit split = particle_split();
   std::atomic<uint64_t> blocks_taken_over{0};
+  std::vector<double> moved2(team, 0.0);  // each thread's result of `after`
   // A particle's weight is added once its sum is complete (the order of one thread's run).
   auto add_weight = [&](size_t p) { P.force[p] += P.mass[p] * settings.gravity; };
 #pragma omp parallel num_threads(int(team))
@@ -995,6 +998,7 @@ void World::compute_forces() {
         pair_loop_alone(mine, np, g);
         if (gravity)
           for (size_t p = 0; p < nparticles; ++p) add_weight(p);
+        if (after && !unassigned) moved2[0] = (*after)(split.part(0, 1));
       }
     } else {
       // Each thread clears the sums it starts (no other thread adds to them before the barrier below) and runs
@@ -1040,6 +1044,9 @@ void World::compute_forces() {
       continued_particles(sums, continued_.data(), continued_from_.data(), r0, r1);
       if (gravity)
         for (size_t r = r0; r < r1; ++r) add_weight(continued_[r]);
+      // Every sum this thread completes is complete, and the pair loop, which reads every particle's position and
+      // velocity, is over (the barrier above): its particles may move (not after an error, reported below).
+      if (after && !unassigned) moved2[t] = (*after)(split.part(t, nt));
     }
   }
   if (unassigned) {
@@ -1054,6 +1061,7 @@ void World::compute_forces() {
   accumulate_clump_forces();
   blocks_taken_over_ += blocks_taken_over.load();
   if (shared_loop && balance_threads) balance_split();
+  return *std::max_element(moved2.begin(), moved2.end());
 }
 
 }  // namespace creepdem

@@ -2,7 +2,10 @@
 // each component of the out-of-balance force is reduced by alpha |F| in the direction that opposes the
 // velocity. Rigid clumps are integrated as bodies (clumps.cpp); walls move with their (servo) velocity.
 // advance() does between two steps in one pass over the particles what step() does in two (three with a
-// deforming box): the passes read and write some 200 B a particle, more than the caches near the core hold.
+// deforming box): the passes read and write some 200 B a particle, more than the caches near the core hold. That
+// pass runs in the force evaluation's parallel region, each thread's part as soon as its sums are complete
+// (World::evaluate_forces), and yields the largest displacement the next evaluation's rebuild test needs:
+// 1,500 Hooke-box steps on two threads 1-3% less time than with two parallel regions of their own.
 #include <creepdem/errors.hpp>
 #include <creepdem/world.hpp>
 
@@ -58,30 +61,31 @@ BoxRemap remap_at(const BoxDeformation& D, const PeriodicBox& box, double time) 
   return r;
 }
 
-// World::integrate_between_steps' pass over the particles, for one combination of damping (alpha != 0),
-// rotation and a deforming box: each free particle's second half kick, its position remapped with the box, the
-// next step's first half kick and drift, the same operations in the same order as step()'s passes.
+// The pass between two steps over one thread's particles, for one combination of damping (alpha != 0), rotation
+// and a deforming box: each free particle's second half kick, its position remapped with the box, the next step's
+// first half kick and drift, the same operations in the same order as step()'s passes. With build_pos (the
+// positions at the pair list's build), it returns the largest squared displacement since then of the particles
+// it moved, so that the next force evaluation need not pass over them again to find it (not for clump members,
+// which their clump moves later: the caller passes none with clumps).
 template <bool Damping, bool Rotation, bool Remap>
-void between_steps_pass(Particles& P, double h, double dt, double alpha, const BoxRemap& remap,
-                        const ParticleSplit& split, int threads) {
-#pragma omp parallel num_threads(threads)
-  {
-    const ParticleSplit::Part mine = split.part(size_t(omp_get_thread_num()), size_t(omp_get_num_threads()));
-    for (size_t e = mine.begin; e < mine.end; ++e) {
-      const size_t p = mine.particle(e);
-      Vec3 x = P.pos[p];
-      if constexpr (Remap) remap.apply(x);
-      if (P.fixed[p] || P.clump[p] >= 0) {  // moved by the deformation only (members: then by their clump)
-        if constexpr (Remap) P.pos[p] = x;
-        continue;
-      }
+double between_steps_part(Particles& P, double h, double dt, double alpha, const BoxRemap& remap,
+                          const ParticleSplit::Part& mine, const Vec3* build_pos) {
+  double moved2 = 0;
+  for (size_t e = mine.begin; e < mine.end; ++e) {
+    const size_t p = mine.particle(e);
+    Vec3 x = P.pos[p];
+    if constexpr (Remap) remap.apply(x);
+    if (P.fixed[p] || P.clump[p] >= 0) {  // moved by the deformation only (members: then by their clump)
+      if constexpr (Remap) P.pos[p] = x;
+    } else {
       const double hm = h / P.mass[p];
       const Vec3 f = P.force[p];
       Vec3 v = P.vel[p];
       v = half_kicked<Damping>(v, f, hm, alpha);  // this step's second half kick
       v = half_kicked<Damping>(v, f, hm, alpha);  // the next step's first half kick, with the same force
       P.vel[p] = v;
-      P.pos[p] = x + dt * v;
+      x = x + dt * v;
+      P.pos[p] = x;
       if constexpr (Rotation) {
         const double hi = h / P.inertia[p];
         const Vec3 t = P.torque[p];
@@ -91,7 +95,9 @@ void between_steps_pass(Particles& P, double h, double dt, double alpha, const B
         P.omega[p] = w;
       }
     }
+    if (build_pos) moved2 = std::max(moved2, (x - build_pos[p]).squaredNorm());
   }
+  return moved2;
 }
 
 // What the box's deformation does besides moving the particles: the clumps' centres move with it, and the box
@@ -202,25 +208,35 @@ void World::update_walls() {
 
 // What step() does after its forces (the second half kick, the walls' servo, the box's deformation) and then
 // what the next step() does before its forces (the first half kick and the drift), in the same order for each
-// particle, so with the same results to the bit; the intermediate state is never seen.
-void World::integrate_between_steps() {
-  auto& P = particles;
+// particle, so with the same results to the bit; the intermediate state is never seen. The pass over the particles
+// is the force evaluation's (evaluate_forces runs it in its parallel region, each thread over the particles
+// whose sums it completes, as soon as they are complete: no second parallel region, and the next evaluation
+// takes the largest displacement from it); the bodies, walls and box follow here.
+World::PartPass World::between_steps_pass(bool track_moves) {
   const double h = 0.5 * settings.dt, dt = settings.dt, alpha = settings.local_damping;
   const BoxRemap remap = remap_at(box_deformation_, box, time);
   const bool damping = alpha != 0, deforming = box_deformation_.active();
   // The pass compiled for each case, so that the common one (no damping, no deformation) carries no tests.
-  using Pass = void (*)(Particles&, double, double, double, const BoxRemap&, const ParticleSplit&, int);
-  static constexpr Pass passes[8] = {
-      between_steps_pass<false, false, false>, between_steps_pass<false, false, true>,
-      between_steps_pass<false, true, false>,  between_steps_pass<false, true, true>,
-      between_steps_pass<true, false, false>,  between_steps_pass<true, false, true>,
-      between_steps_pass<true, true, false>,   between_steps_pass<true, true, true>};
-  passes[4 * damping + 2 * settings.rotation + deforming](P, h, dt, alpha, remap, particle_split(), step_threads());
+  using Part = double (*)(Particles&, double, double, double, const BoxRemap&, const ParticleSplit::Part&,
+                          const Vec3*);
+  static constexpr Part parts[8] = {
+      between_steps_part<false, false, false>, between_steps_part<false, false, true>,
+      between_steps_part<false, true, false>,  between_steps_part<false, true, true>,
+      between_steps_part<true, false, false>,  between_steps_part<true, false, true>,
+      between_steps_part<true, true, false>,   between_steps_part<true, true, true>};
+  const Part part = parts[4 * damping + 2 * settings.rotation + deforming];
+  return [this, part, h, dt, alpha, remap, track_moves](const ParticleSplit::Part& mine) {
+    return part(particles, h, dt, alpha, remap, mine, track_moves ? build_pos_.data() : nullptr);
+  };
+}
+
+void World::bodies_between_steps() {
   // The bodies as in integrate_second_half, the walls, the box, then as in integrate_first_half. The members'
   // sync after the second half is left out: nothing reads them before the first half's sync overwrites them.
+  // The box's remap is the pass's: nothing since has changed the box or the clock.
   second_half_of_bodies();
   update_walls();
-  remap_clumps_and_box(clumps, box, remap);
+  remap_clumps_and_box(clumps, box, remap_at(box_deformation_, box, time));
   ++step_count;
   first_half_of_bodies();
 }
@@ -240,11 +256,16 @@ void World::run(uint64_t steps) {
 void World::advance(uint64_t steps) {
   if (steps == 0) return;
   integrate_first_half();
-  compute_forces();
+  // Without clumps every particle's displacement since the pair list's build is known after the pass between
+  // steps (members move with their clump, after it).
+  const bool track_moves = clumps.empty();
+  double moved2 = 0;
   for (uint64_t s = 1; s < steps; ++s) {
-    integrate_between_steps();
-    compute_forces();
+    const PartPass between = between_steps_pass(track_moves);
+    moved2 = evaluate_forces(&between, s > 1 && track_moves ? &moved2 : nullptr);
+    bodies_between_steps();
   }
+  evaluate_forces(nullptr, steps > 1 && track_moves ? &moved2 : nullptr);
   integrate_second_half();
   update_walls();
   deform_box();

@@ -21,19 +21,21 @@ struct Candidate {
 };
 }  // namespace
 
-bool World::needs_rebuild() const {
+bool World::needs_rebuild(const double* known_moved2) const {
   const auto& P = particles;
   if (!pairs_valid_ || build_pos_.size() != P.size() || build_wall_pos_.size() != walls.size()) return true;
   // The largest squared displacement since the last rebuild (a max is exact in any order, so the parallel
-  // reduction is deterministic); one square root at the end.
-  double max2 = 0;
+  // reduction is deterministic); one square root at the end. advance() knows it from its pass between the steps.
+  double max2 = known_moved2 ? *known_moved2 : 0.0;
   const ParticleSplit split = particle_split();
+  if (!known_moved2) {
 #pragma omp parallel reduction(max : max2) num_threads(step_threads())
-  {
-    const ParticleSplit::Part mine = split.part(size_t(omp_get_thread_num()), size_t(omp_get_num_threads()));
-    for (size_t e = mine.begin; e < mine.end; ++e) {
-      const size_t p = mine.particle(e);
-      max2 = std::max(max2, (P.pos[p] - build_pos_[p]).squaredNorm());
+    {
+      const ParticleSplit::Part mine = split.part(size_t(omp_get_thread_num()), size_t(omp_get_num_threads()));
+      for (size_t e = mine.begin; e < mine.end; ++e) {
+        const size_t p = mine.particle(e);
+        max2 = std::max(max2, (P.pos[p] - build_pos_[p]).squaredNorm());
+      }
     }
   }
   double wall_move = 0;

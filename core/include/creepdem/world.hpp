@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -336,10 +337,22 @@ class World {
   int window_count_ = 0;
   uint64_t pair_resplits_ = 0, blocks_taken_over_ = 0;
   void balance_split();
-  bool needs_rebuild() const;
+  // Whether the pair list must be rebuilt; known_moved2: the particles' largest squared displacement since its
+  // build, when the caller knows it (advance()'s pass between steps).
+  bool needs_rebuild(const double* known_moved2 = nullptr) const;
+  // A pass over one thread's particles (the Part), run by a force evaluation as soon as their sums are
+  // complete, in its parallel region (advance(): the pass between two steps); it returns the part's largest
+  // squared displacement since the pair list's build (0 when it does not track it).
+  using PartPass = std::function<double(const ParticleSplit::Part&)>;
+  // compute_forces(), then `after` (if given) over every particle; known_moved2 as for needs_rebuild. Returns the
+  // largest of the passes' results (0 without a pass).
+  double evaluate_forces(const PartPass* after, const double* known_moved2);
   void integrate_first_half();
   void integrate_second_half();
-  void integrate_between_steps();
+  // advance()'s work between two steps: the pass over the particles (track_moves: it returns their largest
+  // squared displacement since the pair list's build), then the bodies, walls and box.
+  PartPass between_steps_pass(bool track_moves);
+  void bodies_between_steps();
   void first_half_of_bodies();
   void second_half_of_bodies();
   void deform_box();
