@@ -24,7 +24,12 @@
 // thread count.) Since any split gives the same sums, the ranges are sized by the threads' measured speeds
 // (balance_split), so that a thread on a slower or shared core gets fewer pairs; and a thread out of work takes
 // blocks from the back of another's range, storing their pairs' forces for that range's thread to add in pair
-// order (BlockRange, apply_stored), so that a thread slowed down within one evaluation holds no one up.
+// order (BlockRange, apply_stored), so that a thread slowed down within one evaluation holds no one up. There is
+// no barrier after the loop: once a thread's range is through, the particles whose pairs all lie in it are
+// complete and read by no other thread, and advance()'s pass between steps moves them at once; its continued
+// sums wait only for the earlier ranges they need. The shares allow for each thread's work after its loop (the
+// thread that completes a periodic box's continued sums has twice the other's: 116 against 56 us a step), and a
+// thread leaves as many blocks in another's range as the other does in that difference (balance_split).
 // The passes over the particles (the integration, the neighbour check, the contact masses below) give each
 // thread the particles whose sums it completes (World::particle_split): a particle's position, velocity, force
 // and torque then stay in one core's caches from step to step, except at the ranges' borders. (Index ranges,
@@ -91,12 +96,13 @@ struct alignas(64) BlockRange {
   void reset(size_t front, size_t back) {
     ends.store(uint64_t(front) | uint64_t(back) << 32, std::memory_order_relaxed);
   }
-  // Takes up to `count` blocks from the front, or one from the back: [first, first + taken); false when empty.
-  bool take(bool from_back, size_t count, size_t& first, size_t& taken) {
+  // Takes up to `count` blocks from the front, or one from the back while at least `keep` are left:
+  // [first, first + taken); false when empty (or too few for a take from the back).
+  bool take(bool from_back, size_t count, size_t& first, size_t& taken, size_t keep = 1) {
     uint64_t v = ends.load(std::memory_order_relaxed);
     for (;;) {
       const uint64_t f = v & 0xffffffffu, b = v >> 32;
-      if (f >= b) return false;
+      if (f >= b || (from_back && b - f < keep)) return false;
       taken = from_back ? 1 : std::min<uint64_t>(count, b - f);
       first = from_back ? b - 1 : f;
       const uint64_t next = from_back ? (f | (b - 1) << 32) : ((f + taken) | b << 32);
@@ -814,6 +820,7 @@ void World::split_sums(size_t threads) {
   if (pair_shares_.size() != threads) pair_shares_.assign(threads, 1.0 / double(threads));
   loop_seconds_.assign(threads, 0.0);
   loop_blocks_.assign(threads, 0.0);
+  tail_seconds_.assign(threads, 0.0);
   // Thread t's range starts where the shares before it end (whole blocks).
   split_block_start_.assign(threads + 1, nblocks);
   double before = 0;
@@ -850,6 +857,12 @@ void World::split_sums(size_t threads) {
   // Grouped by thread, in their order within each group.
   counting_sort(first_owner_, threads, first_owned_start_, first_owned_);
   counting_sort(completer, threads, owned_start_, owned_);
+  // Each thread's particles whose every pair lies in its range (the others' are continued; a group past the last
+  // thread's holds those, unused).
+  std::vector<uint32_t> enclosed_by(completer);
+  for (size_t p = 0; p < n; ++p)
+    if (continued_flag_[p]) enclosed_by[p] = uint32_t(threads);
+  counting_sort(enclosed_by, threads + 1, enclosed_start_, enclosed_);
   // The blocks whose every side the range's own thread sums.
   interior_blocks_.assign(nblocks, 0);
   for (size_t t = 0; t < threads; ++t)
@@ -885,40 +898,58 @@ void World::set_thread_shares(std::vector<double> shares) {
   if (shares.empty()) throw Error("set_thread_shares: no shares given");
   for (double& s : shares) s /= total;
   pair_shares_ = std::move(shares);
-  window_blocks_.clear(), window_seconds_.clear();  // a new window
+  window_blocks_.clear(), window_seconds_.clear(), window_tails_.clear(), steal_keep_.clear();  // a new window
   split_threads_ = 0;  // split again before the next force evaluation
 }
 
-// After a force evaluation split among the team: the threads' speeds in the pair loop (blocks per second) over
-// the last kWindow evaluations set their shares of the next ones, so that the threads finish together. A window,
-// not one evaluation, because one evaluation's time carries interrupts and time slices given to other
-// processes. The split is redone only when a share would move by more than kResplit, because a re-split scans
-// every particle (split_sums).
+// After a force evaluation split among the team: the threads' speeds in the pair loop (blocks per second) and
+// their work after it (the sums and moves that follow each thread's range) over the last kWindow evaluations set
+// their shares of the next ones, so that the threads finish together: thread t gets speed_t (T - tail_t) blocks,
+// the same end T for all. A window, not one evaluation, because one evaluation's time carries interrupts and time
+// slices given to other processes. The split is redone only when a share would move by more than kResplit,
+// because a re-split scans every particle (split_sums). The same window sets how many blocks a thread out of work
+// leaves in another's range (steal_keep_): those the other does in the time by which the taker's own work after
+// the loop is the longer, so that taking blocks does not undo the shares.
 void World::balance_split() {
   constexpr int kWindow = 16;        // evaluations measured before a decision
   constexpr double kResplit = 0.02;  // re-split when a share would move by more than this
   const size_t nt = split_threads_;
   const size_t nblocks = split_block_start_.back();
   if (nt < 2 || nblocks < 8 * nt) return;  // too few blocks to divide by speed
-  if (window_blocks_.size() != nt) window_blocks_.assign(nt, 0.0), window_seconds_.assign(nt, 0.0), window_count_ = 0;
+  if (window_blocks_.size() != nt)
+    window_blocks_.assign(nt, 0.0), window_seconds_.assign(nt, 0.0), window_tails_.assign(nt, 0.0), window_count_ = 0;
   for (size_t t = 0; t < nt; ++t) {
     window_blocks_[t] += loop_blocks_[t];
     window_seconds_[t] += loop_seconds_[t];
+    window_tails_[t] += tail_seconds_[t];
   }
   if (++window_count_ < kWindow) return;
-  std::vector<double> speed(nt);
-  double total = 0;
-  for (size_t t = 0; t < nt; ++t)
-    total += speed[t] = window_seconds_[t] > 0 ? window_blocks_[t] / window_seconds_[t] : 0;
+  std::vector<double> speed(nt), tail(nt);
+  double total_speed = 0, tail_blocks = 0;
+  for (size_t t = 0; t < nt; ++t) {
+    speed[t] = window_seconds_[t] > 0 ? window_blocks_[t] / window_seconds_[t] : 0;
+    tail[t] = window_tails_[t] / window_count_;
+    total_speed += speed[t];
+    tail_blocks += speed[t] * tail[t];
+  }
   std::fill(window_blocks_.begin(), window_blocks_.end(), 0.0);
   std::fill(window_seconds_.begin(), window_seconds_.end(), 0.0);
+  std::fill(window_tails_.begin(), window_tails_.end(), 0.0);
   window_count_ = 0;
-  if (!(total > 0) || !std::isfinite(total)) return;
-  // No thread below a tenth of an even share: each keeps enough pairs for its speed to be measured.
+  if (!(total_speed > 0) || !std::isfinite(total_speed) || !std::isfinite(tail_blocks)) return;
+  steal_keep_.assign(nt * nt, 1);
+  for (size_t thief = 0; thief < nt; ++thief)
+    for (size_t victim = 0; victim < nt; ++victim) {
+      const double lead = (tail[thief] - tail[victim]) * speed[victim];  // blocks
+      if (lead >= 1) steal_keep_[thief * nt + victim] = 1 + size_t(std::min(lead, double(nblocks)));
+    }
+  // The common end T of sum_t speed_t (T - tail_t) = nblocks; no thread below a tenth of an even share: each keeps
+  // enough pairs for its speed to be measured.
+  const double end = (double(nblocks) + tail_blocks) / total_speed;
   const double floor_share = 0.1 / double(nt);
   double largest_move = 0, sum = 0;
   std::vector<double> shares(nt);
-  for (size_t t = 0; t < nt; ++t) sum += shares[t] = std::max(floor_share, speed[t] / total);
+  for (size_t t = 0; t < nt; ++t) sum += shares[t] = std::max(floor_share, speed[t] * (end - tail[t]) / double(nblocks));
   for (size_t t = 0; t < nt; ++t) {
     shares[t] /= sum;
     largest_move = std::max(largest_move, std::abs(shares[t] - pair_shares_[t]));
@@ -947,6 +978,13 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2)
   const Vec3 L = box.length();
   const bool gravity = settings.gravity.squaredNorm() > 0;
   int unassigned = 0;  // first unassigned pair index + 1
+  // Whether a pair without a model has been met so far (read while other threads may still be writing it).
+  auto failed = [&unassigned] {
+    int seen;
+#pragma omp atomic read
+    seen = unassigned;
+    return seen != 0;
+  };
 
   body_mass_.resize(nparticles);
   const bool all_lanes = lanes_force_loop();
@@ -970,8 +1008,15 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2)
   const size_t nranges = team > 1 ? split_threads_ : 0, nblocks = nranges ? (np + kBlock - 1) / kBlock : 0;
   std::unique_ptr<BlockRange[]> ranges(nranges ? new BlockRange[nranges] : nullptr);
   std::unique_ptr<std::atomic<uint8_t>[]> stored(nranges ? new std::atomic<uint8_t>[nblocks] : nullptr);
+  std::unique_ptr<std::atomic<uint8_t>[]> range_done(nranges ? new std::atomic<uint8_t>[nranges] : nullptr);
   for (size_t t = 0; t < nranges; ++t) ranges[t].reset(split_block_start_[t], split_block_start_[t + 1]);
+  for (size_t t = 0; t < nranges; ++t) range_done[t].store(0, std::memory_order_relaxed);
   for (size_t b = 0; b < nblocks; ++b) stored[b].store(0, std::memory_order_relaxed);
+  // Blocks a thread leaves in another's range instead of taking them (1: none), so that the thread whose work
+  // after the loop is longer stops taking blocks earlier (balance_split).
+  auto keep_for = [&](size_t thief, size_t victim) {
+    return steal_keep_.size() == nranges * nranges ? steal_keep_[thief * nranges + victim] : size_t(1);
+  };
   const ParticleSplit split = particle_split();
   std::atomic<uint64_t> blocks_taken_over{0};
   std::vector<double> moved2(team, 0.0);  // each thread's result of `after`
@@ -998,7 +1043,7 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2)
         pair_loop_alone(mine, np, g);
         if (gravity)
           for (size_t p = 0; p < nparticles; ++p) add_weight(p);
-        if (after && !unassigned) moved2[0] = (*after)(split.part(0, 1));
+        if (after && !failed()) moved2[0] = (*after)(split.part(0, 1));
       }
     } else {
       // Each thread clears the sums it starts (no other thread adds to them before the barrier below) and runs
@@ -1016,37 +1061,58 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2)
       PairKernel stores_only = kernel;  // another range's pairs are in no sum of this thread's
       stores_only.thread = kNoThread;
       size_t taken_over = 0;
-      for (size_t d = 1; d < nt && share_blocks; ++d)
-        for (BlockRange& other = ranges[(t + d) % nt]; other.take(true, 1, first, taken); ++taken_over) {
+      for (size_t d = 1; d < nt && share_blocks; ++d) {
+        const size_t u = (t + d) % nt;
+        for (const size_t keep = keep_for(t, u); ranges[u].take(true, 1, first, taken, keep); ++taken_over) {
           pair_loop_share(stores_only, first, first + 1, np, g);
           stored[first].store(1, std::memory_order_release);
         }
-      loop_seconds_[t] = omp_get_wtime() - started;
+      }
+      const double looped = omp_get_wtime();
+      loop_seconds_[t] = looped - started;
       loop_blocks_[t] = double(blocks + taken_over);
       if (taken_over) blocks_taken_over.fetch_add(taken_over, std::memory_order_relaxed);
-      for (size_t b = ranges[t].taken_from(); b < split_block_start_[t + 1]; ++b) {
-        // Another thread is on it (microseconds), unless it lost its core: then this one yields after a while.
-        for (int spins = 0; !stored[b].load(std::memory_order_acquire); ++spins)
+      double waited = 0;  // in the rest, for other threads
+      // Until `flag` is set: another thread is on it (microseconds), unless it lost its core: then this one
+      // yields after a while.
+      auto wait_for = [&](const std::atomic<uint8_t>& flag) {
+        if (flag.load(std::memory_order_acquire)) return;
+        const double since = omp_get_wtime();
+        for (int spins = 0; !flag.load(std::memory_order_acquire); ++spins)
           if (spins < 1000) pause();
           else std::this_thread::yield();
+        waited += omp_get_wtime() - since;
+      };
+      for (size_t b = ranges[t].taken_from(); b < split_block_start_[t + 1]; ++b) {
+        wait_for(stored[b]);
         pair_loop_stored(mine, b, b + 1, np);
       }
+      // Every pair of this range is through: no thread reads the particles whose pairs all lie in it any more,
+      // and their sums are complete.
+      range_done[t].store(1, std::memory_order_release);
       if (t == 0) shared_loop = true;
       if (gravity)
         for (size_t e = 0; e < nstarts; ++e)
           if (!continued_flag_[starts[e]]) add_weight(starts[e]);
-#pragma omp barrier
+      // Those particles move now (not after an error, reported below), while other threads may still be in
+      // their ranges: no barrier, so that the work after each thread's loop overlaps the others' loops.
+      if (after && !failed()) moved2[t] = (*after)({enclosed_.data(), enclosed_start_[t], enclosed_start_[t + 1]});
       // The continued sums: each thread those whose last pairs its range holds (their terms are in its caches;
-      // the same thread moves them next). Each particle's chain is its own. (Handed out in chunks to whichever
-      // thread was free, as they were, or taken from the back of a late thread's part, their terms were loaded
-      // from the other core: two threads ran 2% slower than with each thread on its own part.)
+      // the same thread moves them next), once the earlier ranges that hold their other pairs are through.
+      // Each particle's chain is its own. (Handed out in chunks to whichever thread was free, or taken from the
+      // back of a late thread's part, their terms were loaded from the other core: two threads ran 2% slower than
+      // with each thread on its own part; and with the continued sums of both interfaces of a periodic box split
+      // between two threads, 2% slower than with the later thread doing all.)
       const size_t r0 = continued_start_[t], r1 = continued_start_[t + 1];
+      if (r1 > r0)
+        for (size_t u = 0; u < t; ++u) wait_for(range_done[u]);
       continued_particles(sums, continued_.data(), continued_from_.data(), r0, r1);
       if (gravity)
         for (size_t r = r0; r < r1; ++r) add_weight(continued_[r]);
-      // Every sum this thread completes is complete, and the pair loop, which reads every particle's position and
-      // velocity, is over (the barrier above): its particles may move (not after an error, reported below).
-      if (after && !unassigned) moved2[t] = (*after)(split.part(t, nt));
+      // Every range that reads them is through: they move too.
+      if (after && !failed())
+        moved2[t] = std::max(moved2[t], (*after)({continued_.data(), r0, r1}));
+      tail_seconds_[t] = omp_get_wtime() - looped - waited;
     }
   }
   if (unassigned) {

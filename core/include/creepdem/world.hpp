@@ -325,6 +325,9 @@ class World {
   std::vector<uint32_t> continued_, continued_from_, continued_start_;
   std::vector<uint8_t> continued_flag_;
   std::vector<uint32_t> first_owned_start_, first_owned_, owned_start_, owned_;
+  // Of each thread's particles those whose every pair lies in its range (enclosed_start_: split_threads_ + 2
+  // starts): once its range is through, no other thread reads them, and a pass after the forces may move them.
+  std::vector<uint32_t> enclosed_start_, enclosed_;
   std::vector<uint8_t> interior_blocks_;  // per block of the pair list: every side summed by its range's thread
   size_t split_threads_ = 0;
   void split_sums(size_t threads);
@@ -334,6 +337,10 @@ class World {
   // blocks, its own and those taken from others' ranges): balance_split().
   std::vector<size_t> split_block_start_;
   std::vector<double> pair_shares_, loop_seconds_, loop_blocks_, window_blocks_, window_seconds_;
+  // Each thread's work after its pair loop (its sums and moves, waits excluded) in the last evaluation, summed
+  // over the window; and the blocks a thread out of work leaves in another's range (thief * threads + victim).
+  std::vector<double> tail_seconds_, window_tails_;
+  std::vector<size_t> steal_keep_;
   int window_count_ = 0;
   uint64_t pair_resplits_ = 0, blocks_taken_over_ = 0;
   void balance_split();
