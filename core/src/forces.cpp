@@ -962,7 +962,7 @@ void World::balance_split() {
 
 void World::compute_forces() { evaluate_forces(nullptr, nullptr); }
 
-double World::evaluate_forces(const PartPass* after, const double* known_moved2) {
+double World::evaluate_forces(const PartPass* after, const double* known_moved2, bool same_masses) {
   auto& P = particles;
   if (needs_rebuild(known_moved2)) rebuild_pairs();
   for (auto& c : clumps) c.force.setZero(), c.torque.setZero();
@@ -986,7 +986,7 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2)
     return seen != 0;
   };
 
-  body_mass_.resize(nparticles);
+  if (body_mass_.size() != nparticles) body_mass_.resize(nparticles), same_masses = false;
   const bool all_lanes = lanes_force_loop();
   const PairKernel kernel{xyz(P.pos), xyz(P.vel), xyz(P.omega), P.radius.data(), body_mass_.data(), P.phase.data(),
                           pairs.i.data(), pairs.j.data(),
@@ -1030,10 +1030,15 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2)
     BlockGeometry g;
     if (kernel.lanes) g.history_lanes.assign(kBlock * size_t(pairs.history_stride), 0.0);
     // The masses the contacts see, once per evaluation (clumps form and spheres grow between evaluations),
-    // instead of a clump lookup for each side of every contact; each by the thread that moves the particle.
-    const ParticleSplit::Part moved = split.part(t, nt);
-    for (size_t e = moved.begin; e < moved.end; ++e) body_mass_[moved.particle(e)] = contact_mass(moved.particle(e));
+    // instead of a clump lookup for each side of every contact; each by the thread that moves the particle. Not
+    // within one advance(), where they stay as they are: neither the pass nor its barrier (the threads' pair
+    // loops read what the last evaluation's passes wrote, and the region's start orders that).
+    if (!same_masses) {
+      const ParticleSplit::Part moved = split.part(t, nt);
+      for (size_t e = moved.begin; e < moved.end; ++e)
+        body_mass_[moved.particle(e)] = contact_mass(moved.particle(e));
 #pragma omp barrier
+    }
     // A team of another size than the split's (a region nested in another, or limited) takes the one-thread
     // path on its first thread; the decision is the same for the whole team, so is the barrier below.
     if (nt == 1 || nt != split_threads_) {

@@ -262,10 +262,10 @@ void World::advance(uint64_t steps) {
   double moved2 = 0;
   for (uint64_t s = 1; s < steps; ++s) {
     const PartPass between = between_steps_pass(track_moves);
-    moved2 = evaluate_forces(&between, s > 1 && track_moves ? &moved2 : nullptr);
+    moved2 = evaluate_forces(&between, s > 1 && track_moves ? &moved2 : nullptr, s > 1);
     bodies_between_steps();
   }
-  evaluate_forces(nullptr, steps > 1 && track_moves ? &moved2 : nullptr);
+  evaluate_forces(nullptr, steps > 1 && track_moves ? &moved2 : nullptr, steps > 1);
   integrate_second_half();
   update_walls();
   deform_box();

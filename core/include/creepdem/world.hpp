@@ -351,9 +351,11 @@ class World {
   // complete, in its parallel region (advance(): the pass between two steps); it returns the part's largest
   // squared displacement since the pair list's build (0 when it does not track it).
   using PartPass = std::function<double(const ParticleSplit::Part&)>;
-  // compute_forces(), then `after` (if given) over every particle; known_moved2 as for needs_rebuild. Returns the
-  // largest of the passes' results (0 without a pass).
-  double evaluate_forces(const PartPass* after, const double* known_moved2);
+  // compute_forces(), then `after` (if given) over every particle; known_moved2 as for needs_rebuild;
+  // same_masses: no particle's or clump's mass has changed since the last evaluation (advance() after its first),
+  // so the contacts' masses need not be looked up again. Returns the largest of the passes' results (0 without
+  // a pass).
+  double evaluate_forces(const PartPass* after, const double* known_moved2, bool same_masses = false);
   void integrate_first_half();
   void integrate_second_half();
   // advance()'s work between two steps: the pass over the particles (track_moves: it returns their largest
