@@ -69,9 +69,10 @@ World walled_column(double damping, bool rotation, bool with_clumps = true) {
                      0.4e-3 + 0.75e-3 * layer);
         const int p = w.particles.add_sphere(x, r, kDensity, kAggregate);
         w.particles.vel[size_t(p)] = Vec3(u(rng), u(rng), u(rng)) * 0.02;
-        if (with_clumps && n % 5 == 0 && a < 6) w.add_clump({p, w.particles.add_sphere(x + Vec3(0.35e-3, 0, 0), 0.2e-3, kDensity,
-                                                                          kAggregate)},
-                                              kDensity, 24);
+        if (with_clumps && n % 5 == 0 && a < 6) {
+          const int partner = w.particles.add_sphere(x + Vec3(0.35e-3, 0, 0), 0.2e-3, kDensity, kAggregate);
+          w.add_clump({p, partner}, kDensity, 24);
+        }
       }
   w.particles.fixed[0] = 1;
   w.settings.gravity = Vec3(0, 0, -9.81);

@@ -949,7 +949,8 @@ void World::balance_split() {
   const double floor_share = 0.1 / double(nt);
   double largest_move = 0, sum = 0;
   std::vector<double> shares(nt);
-  for (size_t t = 0; t < nt; ++t) sum += shares[t] = std::max(floor_share, speed[t] * (end - tail[t]) / double(nblocks));
+  for (size_t t = 0; t < nt; ++t)
+    sum += shares[t] = std::max(floor_share, speed[t] * (end - tail[t]) / double(nblocks));
   for (size_t t = 0; t < nt; ++t) {
     shares[t] /= sum;
     largest_move = std::max(largest_move, std::abs(shares[t] - pair_shares_[t]));
@@ -1040,7 +1041,7 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2,
 #pragma omp barrier
     }
     // A team of another size than the split's (a region nested in another, or limited) takes the one-thread
-    // path on its first thread; the decision is the same for the whole team, so is the barrier below.
+    // path on its first thread (the decision is the same for the whole team).
     if (nt == 1 || nt != split_threads_) {
       if (t == 0) {
         std::fill_n(P.force.data(), nparticles, Vec3::Zero());
@@ -1051,9 +1052,10 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2,
         if (after && !failed()) moved2[0] = (*after)(split.part(0, 1));
       }
     } else {
-      // Each thread clears the sums it starts (no other thread adds to them before the barrier below) and runs
-      // its range from the front. Out of work, it takes blocks from the back of the others' ranges, storing their
-      // pairs' forces only; then it adds, in pair order, what the others stored from the back of its own range.
+      // Each thread clears the sums it starts (no other thread adds to them: the continued sums wait for the
+      // ranges that start them) and runs its range from the front. Out of work, it takes blocks from the back of
+      // the others' ranges, storing their pairs' forces only; then it adds, in pair order, what the others stored
+      // from the back of its own range.
       // So a thread slowed down for a while (another process on its core) leaves its work to the others, and
       // every sum is still the chain of its pairs in pair order.
       const double started = omp_get_wtime();
