@@ -258,14 +258,15 @@ void World::advance(uint64_t steps) {
   integrate_first_half();
   // Without clumps every particle's displacement since the pair list's build is known after the pass between
   // steps (members move with their clump, after it).
+  // Each evaluation but the last runs the pass between its step and the next.
   const bool track_moves = clumps.empty();
   double moved2 = 0;
-  for (uint64_t s = 1; s < steps; ++s) {
-    const PartPass between = between_steps_pass(track_moves);
-    moved2 = evaluate_forces(&between, s > 1 && track_moves ? &moved2 : nullptr, s > 1);
-    bodies_between_steps();
+  for (uint64_t s = 1; s <= steps; ++s) {
+    const bool last = s == steps;
+    const PartPass between = last ? PartPass{} : between_steps_pass(track_moves);
+    moved2 = evaluate_forces(last ? nullptr : &between, s > 1 && track_moves ? &moved2 : nullptr, s > 1);
+    if (!last) bodies_between_steps();
   }
-  evaluate_forces(nullptr, steps > 1 && track_moves ? &moved2 : nullptr, steps > 1);
   integrate_second_half();
   update_walls();
   deform_box();

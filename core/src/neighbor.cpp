@@ -27,8 +27,8 @@ bool World::needs_rebuild(const double* known_moved2) const {
   // The largest squared displacement since the last rebuild (a max is exact in any order, so the parallel
   // reduction is deterministic); one square root at the end. advance() knows it from its pass between the steps.
   double max2 = known_moved2 ? *known_moved2 : 0.0;
-  const ParticleSplit split = particle_split();
   if (!known_moved2) {
+    const ParticleSplit split = particle_split();
 #pragma omp parallel reduction(max : max2) num_threads(step_threads())
     {
       const ParticleSplit::Part mine = split.part(size_t(omp_get_thread_num()), size_t(omp_get_num_threads()));
