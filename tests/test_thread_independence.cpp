@@ -26,9 +26,13 @@
 namespace creepdem {
 struct WorldTestAccess {
   static size_t continued_sums(const World& w) { return w.continued_.size(); }
+  // The continued sums thread t completes, and the last thread's head (blocks).
+  static size_t continued_by(const World& w, size_t t) { return w.continued_start_[t + 1] - w.continued_start_[t]; }
+  static size_t head_blocks(const World& w) { return w.head_blocks_; }
   static ParticleSplit particle_split(const World& w) { return w.particle_split(); }
   // The thread whose range of the pair list holds pair k, for the World's split (blocks of kPairBlock pairs).
   static size_t range_of(const World& w, size_t k) {
+    if (k < w.head_blocks_ * World::kPairBlock) return w.split_threads_ - 1;  // a periodic box's head
     size_t t = 0;
     while (t + 1 < w.split_threads_ && k >= w.split_block_start_[t + 1] * World::kPairBlock) ++t;
     return t;
@@ -46,7 +50,7 @@ struct WorldTestAccess {
     const size_t nt = seconds_per_block.size();
     if (w.split_threads_ != nt) w.split_sums(nt);
     for (size_t t = 0; t < nt; ++t) {  // each thread ran its own range (no tail blocks taken over)
-      w.loop_blocks_[t] = double(w.split_block_start_[t + 1] - w.split_block_start_[t]);
+      w.loop_blocks_[t] = double(w.range_blocks(t));
       w.loop_seconds_[t] = noise * seconds_per_block[t] * w.loop_blocks_[t];
     }
     w.balance_split();
@@ -353,6 +357,51 @@ BOOST_AUTO_TEST_CASE(a_large_pair_list_split_any_way_gives_the_same_run) {
     const auto many = shake(shares.empty() ? 2 : int(shares.size()), shares);
     BOOST_TEST(same_bits(many.first, one.first));
     BOOST_TEST(same_bits(many.second, one.second));
+  }
+}
+
+// The shaken lattice in a periodic box of 16 spacings a side (every face sphere touches its images across the
+// face), its pair list in cell order: the spheres at the two faces of the order's slowest axis have pairs at both
+// ends of the list. On two or more threads the last thread also runs the list's head, first: it then completes the
+// sums of those spheres itself, and each thread completes the continued sums of one border between ranges (without
+// the head the last thread completed those of two).
+struct PeriodicRun {
+  std::vector<Vec3> pos, omega;
+  size_t head = 0;
+  std::vector<size_t> continued_by;
+  uint64_t taken_over = 0;
+};
+PeriodicRun shake_periodic(int threads, const std::vector<double>& shares = {}) {
+  omp_set_num_threads(threads);
+  World w = shaken_lattice(linear_plugin());
+  const double spacing = 1.9 * 0.1e-3;  // shaken_lattice's
+  w.box.enabled = true, w.box.lo = Vec3::Constant(0.5 * spacing), w.box.hi = Vec3::Constant(16.5 * spacing);
+  w.spatial_pair_order_from = 1;
+  w.invalidate_pairs();
+  if (!shares.empty()) w.balance_threads = false, w.set_thread_shares(shares);
+  w.run(100);
+  PeriodicRun run{w.particles.pos, w.particles.omega, WorldTestAccess::head_blocks(w), {}, w.blocks_taken_over()};
+  if (threads > 1)
+    for (size_t t = 0; t < size_t(threads); ++t) run.continued_by.push_back(WorldTestAccess::continued_by(w, t));
+  BOOST_TEST_MESSAGE(threads << " threads, first share " << (shares.empty() ? 0.0 : shares[0]) << ": " << w.pairs.size()
+                             << " pairs, head " << run.head << " blocks, " << run.taken_over << " blocks taken over");
+  return run;
+}
+
+BOOST_AUTO_TEST_CASE(in_a_periodic_box_each_thread_completes_the_sums_of_one_border) {
+  const PeriodicRun one = shake_periodic(1);
+  BOOST_TEST(one.head == 0u);
+  const std::vector<std::vector<double>> splits{{}, {0.5, 0.5}, {0.15, 0.85}, {0.75, 0.25}, {0.6, 0.05, 0.35}};
+  for (const auto& shares : splits) {
+    const PeriodicRun many = shake_periodic(shares.empty() ? 2 : int(shares.size()), shares);
+    BOOST_TEST(many.head > 0u);
+    for (size_t t = 0; t < many.continued_by.size(); ++t) {
+      BOOST_TEST_MESSAGE("  thread " << t << " completes " << many.continued_by[t] << " continued sums");
+      BOOST_TEST(many.continued_by[t] > 0u);
+    }
+    if (!shares.empty() && shares[0] < 0.5) BOOST_TEST(many.taken_over > 0u);
+    BOOST_TEST(same_bits(many.pos, one.pos));
+    BOOST_TEST(same_bits(many.omega, one.omega));
   }
 }
 

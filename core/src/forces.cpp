@@ -27,9 +27,13 @@
 // order (BlockRange, apply_stored), so that a thread slowed down within one evaluation holds no one up. There is
 // no barrier after the loop: once a thread's range is through, the particles whose pairs all lie in it are
 // complete and read by no other thread, and advance()'s pass between steps moves them at once; its continued
-// sums wait only for the earlier ranges they need. The shares allow for each thread's work after its loop (the
-// thread that completes a periodic box's continued sums has twice the other's: 116 against 56 us a step), and a
-// thread leaves as many blocks in another's range as the other does in that difference (balance_split).
+// sums wait only for the earlier ranges they need. The shares allow for each thread's work after its loop, and a
+// thread leaves as many blocks in another's range as the other does in that difference (balance_split). In a
+// periodic box the last thread's range also holds the list's head, which it runs first: the spheres at the box's
+// periodic face have pairs at both ends of the list, and with both ends in one range each thread completes the
+// continued sums of one border. (With the head in the first range, the last thread completed those of both
+// borders, after the first range was through: its work after the loop was twice the other's, 125 against 58 us a
+// step on the Hooke box, and the first thread then idled at the step's end whatever the shares.)
 // The passes over the particles (the integration, the neighbour check, the contact masses below) give each
 // thread the particles whose sums it completes (World::particle_split): a particle's position, velocity, force
 // and torque then stay in one core's caches from step to step, except at the ranges' borders. (Index ranges,
@@ -815,26 +819,39 @@ void World::build_incidence() {
 }
 
 void World::split_sums(size_t threads) {
+  // In a periodic box, half the last thread's share from the front of the list (its head; any size gives the
+  // same sums); none if some particle's pairs lie in the head, another range and the last thread's own range.
+  const size_t nblocks = (pairs.size() + kBlock - 1) / kBlock;
+  if (pair_shares_.size() != threads) pair_shares_.assign(threads, 1.0 / double(threads));
+  const size_t head = box.enabled && threads > 1 ? size_t(0.5 * pair_shares_.back() * double(nblocks)) : 0;
+  if (!split_sums_with_head(threads, head)) split_sums_with_head(threads, 0);
+}
+
+bool World::split_sums_with_head(size_t threads, size_t head) {
   const size_t n = particles.size(), np = pairs.size();
   const size_t nblocks = (np + kBlock - 1) / kBlock;
-  if (pair_shares_.size() != threads) pair_shares_.assign(threads, 1.0 / double(threads));
   loop_seconds_.assign(threads, 0.0);
   loop_blocks_.assign(threads, 0.0);
   tail_seconds_.assign(threads, 0.0);
-  // Thread t's range starts where the shares before it end (whole blocks).
+  // Thread t's range starts where the shares before it end (whole blocks), after the head.
+  head_blocks_ = std::min(head, nblocks);
   split_block_start_.assign(threads + 1, nblocks);
+  split_block_start_[0] = head_blocks_;
   double before = 0;
-  for (size_t t = 0; t < threads; ++t) {
-    split_block_start_[t] = std::min(nblocks, size_t(std::llround(before * double(nblocks))));
-    before += pair_shares_[t];
+  for (size_t t = 1; t < threads; ++t) {
+    before += pair_shares_[t - 1];
+    split_block_start_[t] = std::clamp(head_blocks_ + size_t(std::llround(before * double(nblocks))),
+                                       split_block_start_[t - 1], nblocks);
   }
-  split_block_start_[0] = 0;
-  // Which thread's range holds pair k: the last t whose range starts at or before k (empty ranges skipped).
-  std::vector<size_t> range_start(threads + 1);
-  for (size_t t = 0; t <= threads; ++t) range_start[t] = split_block_start_[t] * kBlock;
-  auto owner = [&](size_t k) {
-    return size_t(std::upper_bound(range_start.begin(), range_start.end() - 1, k) - range_start.begin()) - 1;
+  // The list's chunks in pair order: the head (the last thread's), then each thread's range. Which chunk holds
+  // pair k: the last whose start is at or before k (empty chunks skipped).
+  std::vector<size_t> chunk_start(threads + 2);
+  chunk_start[0] = 0;
+  for (size_t t = 0; t <= threads; ++t) chunk_start[t + 1] = std::min(np, split_block_start_[t] * kBlock);
+  auto chunk = [&](size_t k) {
+    return size_t(std::upper_bound(chunk_start.begin(), chunk_start.end() - 1, k) - chunk_start.begin()) - 1;
   };
+  auto thread_of = [&](size_t c) { return c == 0 ? threads - 1 : c - 1; };
   first_owner_.assign(n, 0);
   continued_flag_.assign(n, 0);
   std::vector<uint32_t> completer(n), continued(0), continued_from(0), continued_thread(0);
@@ -844,14 +861,21 @@ void World::split_sums(size_t threads) {
       first_owner_[p] = completer[p] = uint32_t(p * threads / n);
       continue;
     }
-    // The entries are in pair order: the first and last pair bound the ranges the particle's pairs lie in.
-    const size_t first = owner(particle_incidence_[e0] & ~kIncidenceJSide);
-    const size_t last = owner(particle_incidence_[e1 - 1] & ~kIncidenceJSide);
-    first_owner_[p] = uint32_t(first), completer[p] = uint32_t(last);
+    // The entries are in pair order: the first and last pair bound the chunks the particle's pairs lie in.
+    const size_t first = chunk(particle_incidence_[e0] & ~kIncidenceJSide);
+    const size_t last = chunk(particle_incidence_[e1 - 1] & ~kIncidenceJSide);
+    first_owner_[p] = uint32_t(thread_of(first)), completer[p] = uint32_t(thread_of(last));
     if (last == first) continue;
+    if (first_owner_[p] == completer[p]) {  // the head and the last range: the last thread's alone, in order
+      for (uint32_t e = e0; e < e1; ++e) {
+        const size_t k = particle_incidence_[e] & ~kIncidenceJSide;
+        if (k >= chunk_start[1] && k < chunk_start[threads]) return false;  // and another range between
+      }
+      continue;
+    }
     uint32_t e = e0;
-    while ((particle_incidence_[e] & ~kIncidenceJSide) < range_start[first + 1]) ++e;
-    continued.push_back(uint32_t(p)), continued_from.push_back(e), continued_thread.push_back(uint32_t(last));
+    while ((particle_incidence_[e] & ~kIncidenceJSide) < chunk_start[first + 1]) ++e;
+    continued.push_back(uint32_t(p)), continued_from.push_back(e), continued_thread.push_back(completer[p]);
     continued_flag_[p] = 1;
   }
   // Grouped by thread, in their order within each group.
@@ -865,19 +889,20 @@ void World::split_sums(size_t threads) {
   counting_sort(enclosed_by, threads + 1, enclosed_start_, enclosed_);
   // The blocks whose every side the range's own thread sums.
   interior_blocks_.assign(nblocks, 0);
-  for (size_t t = 0; t < threads; ++t)
-    for (size_t b = split_block_start_[t]; b < split_block_start_[t + 1]; ++b) {
-      bool interior = true;
-      for (size_t k = b * kBlock; k < std::min(np, (b + 1) * kBlock) && interior; ++k)
-        interior = first_owner_[size_t(pairs.i[k])] == t && (pairs.j[k] < 0 || first_owner_[size_t(pairs.j[k])] == t);
-      interior_blocks_[b] = interior;
-    }
+  for (size_t b = 0; b < nblocks; ++b) {
+    const size_t t = thread_of(chunk(b * kBlock));
+    bool interior = true;
+    for (size_t k = b * kBlock; k < std::min(np, (b + 1) * kBlock) && interior; ++k)
+      interior = first_owner_[size_t(pairs.i[k])] == t && (pairs.j[k] < 0 || first_owner_[size_t(pairs.j[k])] == t);
+    interior_blocks_[b] = interior;
+  }
   std::vector<uint32_t> by_thread;
   counting_sort(continued_thread, threads, continued_start_, by_thread);
   continued_.resize(by_thread.size()), continued_from_.resize(by_thread.size());
   for (size_t r = 0; r < by_thread.size(); ++r)
     continued_[r] = continued[by_thread[r]], continued_from_[r] = continued_from[by_thread[r]];
   split_threads_ = threads;
+  return true;
 }
 
 ParticleSplit World::particle_split() const {
@@ -1010,8 +1035,19 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2,
   std::unique_ptr<BlockRange[]> ranges(nranges ? new BlockRange[nranges] : nullptr);
   std::unique_ptr<std::atomic<uint8_t>[]> stored(nranges ? new std::atomic<uint8_t>[nblocks] : nullptr);
   std::unique_ptr<std::atomic<uint8_t>[]> range_done(nranges ? new std::atomic<uint8_t>[nranges] : nullptr);
-  for (size_t t = 0; t < nranges; ++t) ranges[t].reset(split_block_start_[t], split_block_start_[t + 1]);
+  // The last range is the head [0, head) and then [split_block_start_[last], nblocks): its queue holds positions
+  // 0 .. range_blocks(last), in that order (so that its sums stay in pair order), and block_at maps them.
+  const size_t last = nranges ? nranges - 1 : 0, head = nranges ? head_blocks_ : 0;
+  auto block_at = [&](size_t t, size_t v) {
+    return t != last || v < head ? v : v - head + split_block_start_[last];
+  };
+  for (size_t t = 0; t < nranges; ++t)
+    if (t == last)
+      ranges[t].reset(0, range_blocks(t));
+    else
+      ranges[t].reset(split_block_start_[t], split_block_start_[t + 1]);
   for (size_t t = 0; t < nranges; ++t) range_done[t].store(0, std::memory_order_relaxed);
+  std::atomic<uint8_t> head_done{0};  // every pair of the head is in its sums (the last thread's range)
   for (size_t b = 0; b < nblocks; ++b) stored[b].store(0, std::memory_order_relaxed);
   // Blocks a thread leaves in another's range instead of taking them (1: none), so that the thread whose work
   // after the loop is longer stops taking blocks earlier (balance_split).
@@ -1062,17 +1098,29 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2,
       const uint32_t* const starts = first_owned_.data() + first_owned_start_[t];
       const size_t nstarts = first_owned_start_[t + 1] - first_owned_start_[t];
       for (size_t e = 0; e < nstarts; ++e) P.force[starts[e]].setZero(), P.torque[starts[e]].setZero();
+      // The head's pairs are all in the sums once the last thread is past it (the continued sums of the border
+      // after it wait for that).
+      bool head_set = false;
+      auto past = [&](size_t v) {
+        if (t == last && !head_set && v >= head) head_done.store(1, std::memory_order_release), head_set = true;
+      };
       size_t first, taken, blocks = 0;
-      for (; ranges[t].take(false, kOwnChunk, first, taken); blocks += taken)
-        pair_loop_share(mine, first, first + taken, np, g);
+      for (; ranges[t].take(false, kOwnChunk, first, taken); blocks += taken) {
+        const size_t end = first + taken, split_at = t == last ? std::clamp(head, first, end) : end;
+        if (split_at > first) pair_loop_share(mine, first, split_at, np, g);
+        if (end > split_at) pair_loop_share(mine, block_at(t, split_at), block_at(t, end - 1) + 1, np, g);
+        past(end);
+      }
+      past(ranges[t].taken_from());
       PairKernel stores_only = kernel;  // another range's pairs are in no sum of this thread's
       stores_only.thread = kNoThread;
       size_t taken_over = 0;
       for (size_t d = 1; d < nt && share_blocks; ++d) {
         const size_t u = (t + d) % nt;
         for (const size_t keep = keep_for(t, u); ranges[u].take(true, 1, first, taken, keep); ++taken_over) {
-          pair_loop_share(stores_only, first, first + 1, np, g);
-          stored[first].store(1, std::memory_order_release);
+          const size_t b = block_at(u, first);
+          pair_loop_share(stores_only, b, b + 1, np, g);
+          stored[b].store(1, std::memory_order_release);
         }
       }
       const double looped = omp_get_wtime();
@@ -1090,10 +1138,14 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2,
           else std::this_thread::yield();
         waited += omp_get_wtime() - since;
       };
-      for (size_t b = ranges[t].taken_from(); b < split_block_start_[t + 1]; ++b) {
+      for (size_t v = ranges[t].taken_from(), end = t == last ? range_blocks(t) : split_block_start_[t + 1];
+           v < end; ++v) {
+        const size_t b = block_at(t, v);
         wait_for(stored[b]);
         pair_loop_stored(mine, b, b + 1, np);
+        past(v + 1);
       }
+      past(head);
       // Every pair of this range is through: no thread reads the particles whose pairs all lie in it any more,
       // and their sums are complete.
       range_done[t].store(1, std::memory_order_release);
@@ -1111,8 +1163,10 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2,
       // with each thread on its own part; and with the continued sums of both interfaces of a periodic box split
       // between two threads, 2% slower than with the later thread doing all.)
       const size_t r0 = continued_start_[t], r1 = continued_start_[t + 1];
-      if (r1 > r0)
+      if (r1 > r0) {
+        if (t != last && head) wait_for(head_done);
         for (size_t u = 0; u < t; ++u) wait_for(range_done[u]);
+      }
       continued_particles(sums, continued_.data(), continued_from_.data(), r0, r1);
       if (gravity)
         for (size_t r = r0; r < r1; ++r) add_weight(continued_[r]);

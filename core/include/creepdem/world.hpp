@@ -331,11 +331,21 @@ class World {
   std::vector<uint8_t> interior_blocks_;  // per block of the pair list: every side summed by its range's thread
   size_t split_threads_ = 0;
   void split_sums(size_t threads);
+  bool split_sums_with_head(size_t threads, size_t head);  // false: a particle's pairs wrap past the head
   // Each thread's range of the pair list, as first blocks (split_threads_ + 1 entries, the last the block
   // count), made from pair_shares_ by split_sums. The shares follow the threads' speeds (blocks per second in
   // the pair loop over a window of evaluations; loop_seconds_ and loop_blocks_ the last evaluation's times and
   // blocks, its own and those taken from others' ranges): balance_split().
+  // In a periodic box the last thread's range also holds the list's first head_blocks_ blocks, which it runs
+  // first (split_block_start_[0] = head_blocks_): the spheres at the box's periodic face in the slowest axis of
+  // the cell order have pairs at both ends of the list, and the last thread then holds both ends, so that each
+  // thread completes the continued sums of one border between ranges instead of the last thread those of two.
+  size_t head_blocks_ = 0;
   std::vector<size_t> split_block_start_;
+  // The blocks of thread t's range (the head included for the last thread).
+  size_t range_blocks(size_t t) const {
+    return split_block_start_[t + 1] - split_block_start_[t] + (t + 1 == split_threads_ ? head_blocks_ : 0);
+  }
   std::vector<double> pair_shares_, loop_seconds_, loop_blocks_, window_blocks_, window_seconds_;
   // Each thread's work after its pair loop (its sums and moves, waits excluded) in the last evaluation, summed
   // over the window; and the blocks a thread out of work leaves in another's range (thief * threads + victim).
