@@ -21,6 +21,7 @@ struct BenchArgs {
   int threads = 0;
   uint64_t sample_every = 0;
   bool json = false, per_contact_law = false, batched_law = false, static_split = false;
+  double warm_up_ms = HookeBoxOptions{}.warm_up_s * 1e3;
 };
 
 // "0.58 0.42" (or "-" on one thread).
@@ -41,6 +42,8 @@ void print_text(const HookeBoxResult& r) {
   fmt::print("pairs in list (end)    {}\n", r.pairs);
   fmt::print("neighbor builds        {}\n", r.neighbor_builds);
   fmt::print("wall (step loop)       {:.3f} s  (CPU {:.3f} s, all threads)\n", r.wall_s, r.cpu_s);
+  if (r.warm_up_s > 0)
+    fmt::print("warm-up (untimed)      {:.3f} s  (the threads spinning before the loop)\n", r.warm_up_s);
   fmt::print("pair-loop shares       {}  ({} re-splits, {} blocks taken over)\n", shares_text(r.thread_shares),
              r.thread_resplits, r.blocks_taken_over);
   fmt::print("particle-steps/s       {:.4g}\n", r.particle_steps_per_s);
@@ -55,12 +58,12 @@ void print_json(const HookeBoxResult& r) {
              "\"neighbor_builds\": {}, \"bytes_per_particle\": {:.1f}, \"bytes_per_contact\": {:.1f}, "
              "\"bytes_per_pair\": {:.1f}, \"pairs\": {}, \"contacts_first\": {}, \"contacts_last\": {}, "
              "\"pressure_step0_pa\": {}, \"pzz_pa\": {}, \"kinetic_energy_j\": {}, \"cpu_s\": {:.6f}, "
-             "\"thread_shares\": [{}], \"thread_resplits\": {}, \"blocks_taken_over\": {}}}\n",
+             "\"thread_shares\": [{}], \"thread_resplits\": {}, \"blocks_taken_over\": {}, \"warm_up_s\": {:.3f}}}\n",
              r.particles, r.contacts_mean, r.last.pressure, r.wall_s, r.particle_steps_per_s,
              r.contact_updates_per_s, r.steps, r.threads, r.neighbor_builds, r.bytes_per_particle,
              r.bytes_per_contact, r.bytes_per_pair, r.pairs, r.first.contacts, r.last.contacts, r.first.pressure,
              r.last.pzz, r.last.kinetic_energy, r.cpu_s, fmt::join(r.thread_shares, ", "), r.thread_resplits,
-             r.blocks_taken_over);
+             r.blocks_taken_over, r.warm_up_s);
 }
 }  // namespace
 
@@ -115,6 +118,11 @@ std::function<int()> add_bench_command(CLI::App& app, const Common& common) {
   hb->add_flag("--static-split", args->static_split,
                "split the pair loop evenly among threads, each running its own range only, instead of by their "
                "measured speeds with idle threads taking over blocks: what the balance gains (same forces)");
+  hb->add_option("--warm-up-ms", args->warm_up_ms,
+                 "on two or more threads, ms the threads spin together before the timed loop (0: none), so that the "
+                 "loop starts on busy cores as LAMMPS' ranks do (bench/README.md, \"A cold second core\")")
+      ->check(CLI::Range(0.0, 60000.0))
+      ->capture_default_str();
   return [args, &common, bonded_block = bonded_block, run_bonded = run_bonded]() -> int {
     if (bonded_block->parsed()) return run_bonded();
     HookeBoxOptions o;
@@ -125,6 +133,7 @@ std::function<int()> add_bench_command(CLI::App& app, const Common& common) {
     o.batched_law = !args->per_contact_law;
     o.lanes_law = !args->per_contact_law && !args->batched_law;
     o.balance_threads = !args->static_split;
+    o.warm_up_s = args->warm_up_ms * 1e-3;
     o.sample_every = args->json ? 0 : args->sample_every;
     auto trace = [](const HookeBoxSample& s) {
       fmt::print("step {:>7}  pressure {:.4f} Pa  pzz {:.4f} Pa  contacts {}  ke {:.9g} J\n", s.step, s.pressure,

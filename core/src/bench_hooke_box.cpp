@@ -48,6 +48,17 @@ double process_cpu_s() {
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
+// Every thread of the team busy for `seconds` (wall clock) at once, doing nothing that the run reads.
+double spin_threads(double seconds) {
+  const double start = omp_get_wtime();
+#pragma omp parallel
+  {
+    volatile uint64_t turns = 0;
+    while (omp_get_wtime() - start < seconds) turns = turns + 1;
+  }
+  return omp_get_wtime() - start;
+}
+
 // Pairs with r < R_i + R_j at the current positions (LAMMPS' compute contact/atom, summed and halved).
 size_t touching_pairs(const World& w) {
   const auto& P = w.particles;
@@ -129,6 +140,7 @@ HookeBoxResult run_hooke_box(const HookeBoxOptions& o, const std::function<void(
   // LAMMPS' `fix deform ... z trate R remap x`: at the end of every step, in the World's step.
   w.set_box_deformation(Vec3(0, 0, o.strain_rate));
 
+  if (o.warm_up_s > 0 && r.threads > 1) r.warm_up_s = spin_threads(o.warm_up_s);
   double diagnostics_s = 0;
   const auto t0 = Clock::now();
   const double cpu0 = process_cpu_s();

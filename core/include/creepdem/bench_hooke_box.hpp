@@ -40,6 +40,11 @@ struct HookeBoxOptions {
   // false: the pair loop split evenly among threads, each running its own range only, as before 2026-12-20
   // (World::balance_threads and World::share_blocks)
   bool balance_threads = true;
+  // On two or more threads: seconds the team's threads spin together just before the timed loop (0: none). On this
+  // machine (a virtual one) a core that has been idle through the set-up, which runs on one thread, then loses
+  // 2-5 ms at a time to the host for the loop's first 0.1-0.3 s (bench/README.md, "A cold second core"), while
+  // LAMMPS' ranks poll MPI through their set-up and start their loop on busy cores. Untimed, and no physics.
+  double warm_up_s = 0.3;
 };
 
 // One diagnostic point, measured as LAMMPS' thermo output at the end of a step.
@@ -60,6 +65,7 @@ struct HookeBoxResult {
   size_t pairs = 0;            // candidate pairs in the list at the end (within the skin)
   uint64_t neighbor_builds = 0;  // rebuilds during the timed loop
   double wall_s = 0;           // the step loop only: no set-up, no diagnostics
+  double warm_up_s = 0;        // the threads' spin before it (HookeBoxOptions::warm_up_s), measured
   double cpu_s = 0;            // CPU time of all threads over the same loop (diagnostics subtracted as wall)
   double particle_steps_per_s = 0;
   double contact_updates_per_s = 0;  // contacts_mean * steps / wall_s
