@@ -133,7 +133,8 @@ print(f"Measured {subprocess.run(['date', '-u', '+%Y-%m-%d %H:%M UTC'], capture_
       f" on {cpu}, {subprocess.run(['nproc'], capture_output=True, text=True).stdout.strip()} cores; "
       f"load average {lb} before, {la} after (other jobs share this machine).")
 print(f"{steps} steps, {reps} runs of each configuration, ours and LAMMPS alternating. "
-      "Wall = the step loop only (LAMMPS: its `Loop time`). Median [min-max].\n")
+      "Wall = the step loop only (LAMMPS: its `Loop time`); on two threads ours starts it after its threads spun "
+      "together for 0.3 s, untimed (`--warm-up-ms`: bench/README.md, \"A cold second core\"). Median [min-max].\n")
 print("| code | threads / ranks | wall s | particle-steps/s | contact updates/s | CPU share | pressure at end, Pa | contacts (mean of first, last) |")
 print("|---|---|---|---|---|---|---|---|")
 labels = [l for l in ("creepdem", "creepdem-native", "LAMMPS") if any(k[0] == l for k in groups)]
