@@ -44,6 +44,7 @@
 // the contact law is an opaque call, after which the compiler must otherwise reload everything it cannot
 // prove unchanged.
 #include <creepdem/errors.hpp>
+#include <creepdem/plugin_helper.hpp>  // CREEPDEM_LANES_CLONES
 #include <creepdem/world.hpp>
 #include <fmt/format.h>
 #include <omp.h>
@@ -724,13 +725,9 @@ struct ForceSums {
 // clone's). Builds that already target AVX2 (CREEPDEM_NATIVE) skip it. `flatten` inlines every pass into each
 // clone: a pass left out of line (the history pass was) is compiled for the baseline only, and its vectorised
 // loop then runs two lanes wide instead of four. The sums after the loop are compiled the same way, so that
-// one expression gives one number in both.
-#if defined(__x86_64__) && defined(__ELF__) && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && \
-    !defined(__AVX2__)
-#define CREEPDEM_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), flatten))
-#else
-#define CREEPDEM_KERNEL_CLONES
-#endif
+// one expression gives one number in both. The same clones as a law's lanes call (plugin_helper.hpp), so that
+// the kernel and the laws it calls run the same instruction set.
+#define CREEPDEM_KERNEL_CLONES CREEPDEM_LANES_CLONES
 
 // All passes over the blocks [b0, b1) of pairs; kSole: a team of one thread. A block of a thread's own range
 // whose every side that thread sums (most blocks: all but those near the range's ends) adds to the sums as the
