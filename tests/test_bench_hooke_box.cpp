@@ -79,6 +79,20 @@ BOOST_AUTO_TEST_CASE(same_thread_count_is_bit_identical) {
   BOOST_TEST(c.last.kinetic_energy == a.last.kinetic_energy, tt::tolerance(1e-6));
 }
 
+// The warm-up before the timed loop (the threads spinning together) runs on two threads or more only, for at least
+// the time asked, and changes nothing in the run.
+BOOST_AUTO_TEST_CASE(the_warm_up_spins_the_threads_and_leaves_the_run_as_it_is) {
+  HookeBoxOptions cold = options(20, 2), warm = options(20, 2), alone = options(20, 1);
+  cold.warm_up_s = 0, warm.warm_up_s = 0.05, alone.warm_up_s = 0.05;
+  const HookeBoxResult a = run_hooke_box(cold), b = run_hooke_box(warm), c = run_hooke_box(alone);
+  BOOST_TEST(a.warm_up_s == 0.0);
+  BOOST_TEST(b.warm_up_s >= 0.05);
+  BOOST_TEST(b.warm_up_s < 5.0);
+  BOOST_TEST(c.warm_up_s == 0.0);
+  BOOST_TEST(same_bits(a.last.pressure, b.last.pressure));
+  BOOST_TEST(same_bits(a.last.kinetic_energy, b.last.kinetic_energy));
+}
+
 BOOST_AUTO_TEST_CASE(law_calls_on_blocks_give_the_per_contact_calls_forces) {
   // The law's batched call on input structs (ABI 1.1) and one call per contact (a plugin of ABI 1.0): the same
   // arithmetic in the same order, so the same bits after 20 steps of every contact of the box. The call on arrays
