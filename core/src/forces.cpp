@@ -1038,11 +1038,8 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2,
   auto block_at = [&](size_t t, size_t v) {
     return t != last || v < head ? v : v - head + split_block_start_[last];
   };
-  for (size_t t = 0; t < nranges; ++t)
-    if (t == last)
-      ranges[t].reset(0, range_blocks(t));
-    else
-      ranges[t].reset(split_block_start_[t], split_block_start_[t + 1]);
+  auto queue_end = [&](size_t t) { return t == last ? range_blocks(t) : split_block_start_[t + 1]; };
+  for (size_t t = 0; t < nranges; ++t) ranges[t].reset(t == last ? 0 : split_block_start_[t], queue_end(t));
   for (size_t t = 0; t < nranges; ++t) range_done[t].store(0, std::memory_order_relaxed);
   std::atomic<uint8_t> head_done{0};  // every pair of the head is in its sums (the last thread's range)
   for (size_t b = 0; b < nblocks; ++b) stored[b].store(0, std::memory_order_relaxed);
@@ -1108,7 +1105,6 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2,
         if (end > split_at) pair_loop_share(mine, block_at(t, split_at), block_at(t, end - 1) + 1, np, g);
         past(end);
       }
-      past(ranges[t].taken_from());
       PairKernel stores_only = kernel;  // another range's pairs are in no sum of this thread's
       stores_only.thread = kNoThread;
       size_t taken_over = 0;
@@ -1135,14 +1131,13 @@ double World::evaluate_forces(const PartPass* after, const double* known_moved2,
           else std::this_thread::yield();
         waited += omp_get_wtime() - since;
       };
-      for (size_t v = ranges[t].taken_from(), end = t == last ? range_blocks(t) : split_block_start_[t + 1];
-           v < end; ++v) {
+      for (size_t v = ranges[t].taken_from(), end = queue_end(t); v < end; ++v) {
         const size_t b = block_at(t, v);
         wait_for(stored[b]);
         pair_loop_stored(mine, b, b + 1, np);
         past(v + 1);
       }
-      past(head);
+      past(head);  // (the range is through: so is its head, whichever of the loops above passed it)
       // Every pair of this range is through: no thread reads the particles whose pairs all lie in it any more,
       // and their sums are complete.
       range_done[t].store(1, std::memory_order_release);
