@@ -5,6 +5,7 @@
 // Cases marked known_bug fail that contract today: they still run and are reported, but are not asserted
 // (see the report to the lead for the fix); remove the mark when the fix lands and the case passes.
 #define BOOST_TEST_MODULE bad_inputs
+#include <boost/test/results_collector.hpp>
 #include <boost/test/unit_test.hpp>
 #include <fcntl.h>
 #include <spawn.h>
@@ -544,4 +545,9 @@ BOOST_AUTO_TEST_CASE(every_bad_input_is_refused_clearly) {
                                     << " of those passing now)" << kinds);
   std::cout << "bad inputs: " << cases.size() << " (" << asserted << " asserted, " << known << " known bugs)\n";
   BOOST_TEST(cases.size() >= 60u);  // the catalogue must not silently shrink
+  // The cases' folders are kept when something failed (to look at what the runs left), removed otherwise: every
+  // passing run used to leave one in the temporary directory.
+  const auto& results = boost::unit_test::results_collector.results(
+      boost::unit_test::framework::current_test_case().p_id);
+  if (results.passed()) fs::remove_all(scratch());
 }

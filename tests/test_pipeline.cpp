@@ -1,6 +1,7 @@
 // The pipeline reader and runner: every kind of bad file is refused with file, line and key; good files run
 // and write their outputs; same seed gives identical curves; sweeps make one folder per member.
 #define BOOST_TEST_MODULE pipeline
+#include <boost/test/results_collector.hpp>
 #include <boost/test/unit_test.hpp>
 #include <creepdem/errors.hpp>
 #include <creepdem/pipeline.hpp>
@@ -29,6 +30,14 @@ fs::path scratch() {
   }();
   return d;
 }
+// The scratch folder is removed after the suite when every test passed (kept to look at otherwise).
+struct RemoveScratchWhenPassed {
+  void teardown() {
+    namespace ut = boost::unit_test;
+    if (ut::results_collector.results(ut::framework::master_test_suite().p_id).passed()) fs::remove_all(scratch());
+  }
+};
+BOOST_TEST_GLOBAL_FIXTURE(RemoveScratchWhenPassed);
 fs::path write(const std::string& name, const std::string& text) {
   const fs::path p = scratch() / name;
   std::ofstream(p) << text;
