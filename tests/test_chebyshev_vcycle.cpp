@@ -9,6 +9,7 @@
 
 #include <cstring>
 #include <random>
+#include <tuple>
 #include <vector>
 
 namespace {
@@ -127,6 +128,46 @@ BOOST_AUTO_TEST_CASE(a_level_without_stiffness_gives_a_finite_cycle) {
 // The finest level prepared first (setup_finest, which AmgPreconditioner runs beside hypre's set-up) gives the
 // cycle that setup alone gives, to the bit, with blocks and without; prepared for other arrays or another body
 // count, it is not kept.
+// A refreshed hierarchy sets its cycle up again (AmgPreconditioner::refresh), which rebuilds the finest level's
+// blocks in the buffers it has (fresh ones cost ~0.5 s of page faults at full fidelity): whatever it held before
+// (more blocks, fewer, none), a cycle set up again is the fresh one, to the bit.
+BOOST_AUTO_TEST_CASE(a_cycle_set_up_again_in_its_buffers_is_a_fresh_one) {
+  RowMatrix A = fine_matrix(), P = aggregation();
+  RowMatrix Ac = RowMatrix(P.transpose() * A * P);
+  // Only the 6 x 6 blocks on the diagonal of A, halved: fewer blocks.
+  RowMatrix D = A;
+  D.prune([](Eigen::Index i, Eigen::Index j, double) { return i / 6 == j / 6; });
+  D *= 0.5;
+  RowMatrix Dc = RowMatrix(P.transpose() * D * P);
+  for (RowMatrix* m : {&A, &P, &Ac, &D, &Dc}) m->makeCompressed();
+  const int bodies = kSide * kSide * kSide / 6;
+  const Eigen::VectorXd r = random_vector(int(A.rows()), 11);
+  const auto apply = [&](creepdem::ChebyshevVCycle& cycle) {
+    Eigen::VectorXd z;
+    cycle.apply(r, z);
+    return z;
+  };
+  const auto same = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * size_t(a.size())) == 0;
+  };
+  for (const auto& [fine, coarse, other, other_coarse] :
+       {std::tuple{&A, &Ac, &D, &Dc}, std::tuple{&D, &Dc, &A, &Ac}}) {
+    creepdem::ChebyshevVCycle fresh;
+    fresh.setup({view(*fine), view(*coarse)}, {view(P)}, 2, 0.3, bodies);
+    const Eigen::VectorXd expected = apply(fresh);
+    BOOST_TEST(expected.norm() > 0);
+    for (int before_bodies : {bodies, 0}) {
+      creepdem::ChebyshevVCycle again;
+      again.setup({view(*other), view(*other_coarse)}, {view(P)}, 2, 0.3, before_bodies);
+      const Eigen::VectorXd before = apply(again);
+      again.setup_finest(view(*fine), bodies);
+      again.setup({view(*fine), view(*coarse)}, {view(P)}, 2, 0.3, bodies);
+      BOOST_TEST(same(apply(again), expected), "set up before with " << before_bodies << " bodies");
+      BOOST_TEST(!same(before, expected));  // (the matrices differ: so does the cycle)
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(the_finest_level_prepared_first_gives_the_same_cycle) {
   RowMatrix A = fine_matrix(), P = aggregation();
   RowMatrix Ac = RowMatrix(P.transpose() * A * P);

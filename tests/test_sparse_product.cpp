@@ -104,3 +104,22 @@ BOOST_AUTO_TEST_CASE(product_is_the_same_on_any_thread_count) {
   BOOST_TEST(one.inner == three.inner);
   BOOST_TEST(one.value == three.value);
 }
+
+// The Galerkin product sums each coarse row on one thread, in the inputs' order: the same bits on 1 and 3 threads.
+BOOST_AUTO_TEST_CASE(galerkin_product_is_the_same_on_any_thread_count) {
+  const RowMatrix b = random_matrix(4000, 4000, 6, 8);
+  const RowMatrix a = RowMatrix(b + RowMatrix(b.transpose()));
+  const RowMatrix p = random_matrix(4000, 500, 1, 9);
+  const creepdem::CsrMatrix pt = creepdem::transpose(ref(p));
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const creepdem::CsrMatrix one = creepdem::galerkin_product(ref(a), ref(p), pt.ref());
+  omp_set_num_threads(3);
+  const creepdem::CsrMatrix three = creepdem::galerkin_product(ref(a), ref(p), pt.ref());
+  omp_set_num_threads(threads);
+  BOOST_TEST(one.nonzeros() > 0);
+  BOOST_TEST(one.outer == three.outer);
+  BOOST_TEST(one.inner == three.inner);
+  BOOST_TEST(one.value == three.value);
+  BOOST_TEST(rows_sorted(one));
+}

@@ -310,8 +310,20 @@ bool AmgPreconditioner::refresh(const Eigen::SparseMatrix<double>& K) {
   const std::vector<ChebyshevVCycle::CsrView> P = interpolations(data);
   if (m.transposed.empty())
     for (const auto& p : P) m.transposed.push_back(transpose(p));
+  if (m.A) {
+    // The set-up's K in hypre's matrix (ours: hypre's destroy frees the levels below it only), which a refreshed
+    // hierarchy does not use, freed before the new K's copy is made: two of them took 40 million entries more.
+    hypre_ParAMGDataAArray(data)[0] = nullptr;
+    hypre_ParCSRMatrixDestroy(m.A), m.A = nullptr;
+  }
+  // K in hypre's numbering, written over the last refresh's copy (its buffers reused: fresh ones for 40 million
+  // entries cost their pages' first faults at every refresh).
   m.refreshed.resize(P.size() + 1);
-  m.refreshed[0] = m.in_hypre_order(K);
+  CsrMatrix& finest = m.refreshed[0];
+  finest.rows = finest.cols = int(m.n);
+  finest.outer.resize(size_t(m.n) + 1);
+  finest.inner.resize(size_t(K.nonZeros())), finest.value.resize(size_t(K.nonZeros()));
+  m.write_in_hypre_order(K, finest.outer.data(), finest.inner.data(), finest.value.data(), false);
   for (size_t l = 0; l < P.size(); ++l)
     m.refreshed[l + 1] = galerkin_product(m.refreshed[l].ref(), P[l], m.transposed[l].ref());
   std::vector<ChebyshevVCycle::CsrView> A;

@@ -85,6 +85,7 @@ class BlockRows {
         rest_inner_[size_t(rest)] = inner[k], rest_value_[size_t(rest)] = value[k];
   }
   bool empty() const { return rows_ == 0; }
+  void clear() { rows_ = bodies_ = 0; }  // (its buffers kept for the next build)
 
   // y = A x, or y = b - A x (kResidual), rows split among the threads.
   template <bool kResidual>

@@ -8,6 +8,7 @@
 // Internal to the engine (core/src), header-only so that a test can check it without hypre.
 #pragma once
 #include <Eigen/SparseCore>
+#include <omp.h>
 
 #include <algorithm>
 #include <numeric>
@@ -106,9 +107,68 @@ inline CsrMatrix transpose(const CsrRef& x) {
   return t;
 }
 
-// The Galerkin product P^T A P (P^T given too: it is kept across products).
+// The Galerkin product P^T A P (P^T given too: it is kept across products), a coarse row at a time: row I sums
+// P_iI A_ik P_kJ over the fine rows i that P^T's row I names, so only those rows of A are read, and A P is never
+// stored. (Computing A P first reads every row of A, those that no coarse row needs too, and sorts each of its
+// rows: 0.55 s of the two-thread set-up of the full-fidelity K, where hypre's interpolation leaves a third of the
+// fine rows out.) Each coarse row is summed by one thread, in the inputs' order; its columns come out sorted.
 inline CsrMatrix galerkin_product(const CsrRef& a, const CsrRef& p, const CsrRef& p_transposed) {
-  return multiply(p_transposed, multiply(a, p).ref());
+  const int coarse = p.cols;
+  CsrMatrix c;
+  c.rows = c.cols = coarse;
+  // Each thread sums its rows into rows of its own (columns in the order first met), copied into c at the end.
+  std::vector<std::vector<int>> inner_of;
+  std::vector<std::vector<double>> value_of;
+  std::vector<int> thread_of(size_t(coarse), 0), start_in_thread(size_t(coarse), 0), length(size_t(coarse), 0);
+#pragma omp parallel
+  {
+#pragma omp single
+    inner_of.resize(size_t(omp_get_num_threads())), value_of.resize(size_t(omp_get_num_threads()));
+    const int me = omp_get_thread_num();
+    std::vector<int>& inner = inner_of[size_t(me)];
+    std::vector<double>& value = value_of[size_t(me)];
+    std::vector<int> at(size_t(coarse), -1), order;
+    std::vector<double> sorted;
+#pragma omp for schedule(dynamic, 64)
+    for (int I = 0; I < coarse; ++I) {
+      const size_t start = inner.size();
+      for (int t = p_transposed.outer[I]; t < p_transposed.outer[I + 1]; ++t) {
+        const int i = p_transposed.inner[t];
+        const double w = p_transposed.value[t];
+        for (int k = a.outer[i]; k < a.outer[i + 1]; ++k) {
+          const int col = a.inner[k];
+          const double wa = w * a.value[k];
+          for (int m = p.outer[col]; m < p.outer[col + 1]; ++m) {
+            const int J = p.inner[m];
+            if (at[size_t(J)] < 0) at[size_t(J)] = int(inner.size()), inner.push_back(J), value.push_back(0.0);
+            value[size_t(at[size_t(J)])] += wa * p.value[m];
+          }
+        }
+      }
+      const size_t end = inner.size();
+      for (size_t e = start; e < end; ++e) at[size_t(inner[e])] = -1;
+      order.resize(end - start);
+      std::iota(order.begin(), order.end(), start);
+      std::sort(order.begin(), order.end(), [&](size_t x, size_t y) { return inner[x] < inner[y]; });
+      sorted.resize(order.size());
+      for (size_t e = 0; e < order.size(); ++e) sorted[e] = value[order[e]];
+      std::sort(inner.begin() + long(start), inner.end());
+      std::copy(sorted.begin(), sorted.end(), value.begin() + long(start));
+      thread_of[size_t(I)] = me, start_in_thread[size_t(I)] = int(start), length[size_t(I)] = int(end - start);
+    }
+  }
+  c.outer.assign(size_t(coarse) + 1, 0);
+  for (int I = 0; I < coarse; ++I) c.outer[size_t(I) + 1] = c.outer[size_t(I)] + length[size_t(I)];
+  c.inner.resize(size_t(c.nonzeros())), c.value.resize(size_t(c.nonzeros()));
+#pragma omp parallel for schedule(static)
+  for (int I = 0; I < coarse; ++I) {
+    const size_t from = size_t(start_in_thread[size_t(I)]), to = size_t(c.outer[size_t(I)]);
+    const std::vector<int>& inner = inner_of[size_t(thread_of[size_t(I)])];
+    const std::vector<double>& value = value_of[size_t(thread_of[size_t(I)])];
+    std::copy(inner.begin() + long(from), inner.begin() + long(from) + length[size_t(I)], c.inner.begin() + long(to));
+    std::copy(value.begin() + long(from), value.begin() + long(from) + length[size_t(I)], c.value.begin() + long(to));
+  }
+  return c;
 }
 
 }  // namespace creepdem

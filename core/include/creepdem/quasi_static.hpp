@@ -69,18 +69,19 @@ struct QuasiStaticOptions {
   // 1,399 iterations, loading 12.8 -> 8.5 s; 20 x 20 x 40 mm 4,208 -> 2,526 iterations, 144 -> 102 s; full
   // fidelity (two threads) 8,010 -> 3,410 iterations, loading 72 -> 21 min.
   bool multigrid_setup_every_main_solve = true;
-  // Main solves (and, separately, corrections) may refresh the hierarchy they have from their own K instead
-  // (AmgPreconditioner::refresh: every level's matrix recomputed as P^T A P through the interpolations kept, on
-  // all the threads), set up anew only when a solve needs more iterations than multigrid_resetup_ratio allows.
-  // hypre's coarsening and interpolation, on one core, are most of a set-up: on the full-fidelity specimen a
-  // refresh took 0.7 s on two threads against 1.4 s for a set-up. Off by default, because the whole run did not
-  // gain (bench/README.md "Creep time to solution", eleventh full run): creep_validation at full fidelity, loading
-  // 305.5-317.2 s on two threads with both refreshed against 320.6 s set up, but 493.6 s on one thread against
-  // 459-470 s; the refreshed runs needed more equilibrium corrections (24 against 14). With 1 mm mortar in
-  // 20 x 20 x 40 mm (one thread) both refreshed took 45.5 s against 67.6 s (a kept correction hierarchy there
-  // grows stale).
-  bool multigrid_refresh_main = false;
-  bool multigrid_refresh_corrections = false;
+  // Main solves (and, separately, corrections) refresh the hierarchy they have from their own K (AmgPreconditioner::
+  // refresh: every level's matrix recomputed as P^T A P through the interpolations kept, on all the threads), set
+  // up anew only when a solve needs more iterations than multigrid_resetup_ratio allows. hypre's coarsening and
+  // interpolation run on one core and are most of a set-up (1.1-1.2 s at full fidelity on two threads, 1.5-1.6 s
+  // on one); a refresh took 0.7 s there, and ~0.5 s since its Galerkin product reads only the rows of A that a
+  // coarse row needs and its copy of K reuses its buffers (sparse_product.hpp, amg_preconditioner.cpp).
+  // creep_validation at full fidelity from the specimen cache (2026-12-25, bench/README.md "Refreshed
+  // hierarchies by default"): loading 240.2 s on two threads against 257.8-273.6 s with set-ups, 387.9 s on one
+  // against 405.6-430.7 s; 2,518 iterations against 2,680, 16 corrections against 11, 5 set-ups and 80 refreshes
+  // against 68 set-ups. (Off until then: with the slower refresh the whole run gained on two threads but lost on
+  // one, 493.6 s against 459-470 s of loading, bench/README.md "Creep time to solution", eleventh full run.)
+  bool multigrid_refresh_main = true;
+  bool multigrid_refresh_corrections = true;
   // The V-cycle is ours, over hypre's hierarchy, smoothed by second-order Chebyshev polynomials (products with
   // the matrices, which run at the memory's speed and on every thread: core/src/chebyshev_vcycle.hpp), instead
   // of hypre's own with l1-Gauss-Seidel sweeps (a row at a time on one core: perf put a sweep at ~4.5 times a
