@@ -125,9 +125,6 @@ BOOST_AUTO_TEST_CASE(a_level_without_stiffness_gives_a_finite_cycle) {
   BOOST_TEST(z.norm() == 0.0);
 }
 
-// The finest level prepared first (setup_finest, which AmgPreconditioner runs beside hypre's set-up) gives the
-// cycle that setup alone gives, to the bit, with blocks and without; prepared for other arrays or another body
-// count, it is not kept.
 // A refreshed hierarchy sets its cycle up again (AmgPreconditioner::refresh), which rebuilds the finest level's
 // blocks in the buffers it has (fresh ones cost ~0.5 s of page faults at full fidelity): whatever it held before
 // (more blocks, fewer, none), a cycle set up again is the fresh one, to the bit.
@@ -168,6 +165,9 @@ BOOST_AUTO_TEST_CASE(a_cycle_set_up_again_in_its_buffers_is_a_fresh_one) {
   }
 }
 
+// The finest level prepared first (setup_finest, which AmgPreconditioner runs beside hypre's set-up) gives the
+// cycle that setup alone gives, to the bit, with blocks and without; prepared for other arrays or another body
+// count, it is not kept.
 BOOST_AUTO_TEST_CASE(the_finest_level_prepared_first_gives_the_same_cycle) {
   RowMatrix A = fine_matrix(), P = aggregation();
   RowMatrix Ac = RowMatrix(P.transpose() * A * P);

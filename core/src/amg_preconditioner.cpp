@@ -130,12 +130,11 @@ struct AmgPreconditioner::Impl {
       }
     }
   }
-  CsrMatrix in_hypre_order(const Eigen::SparseMatrix<double>& K) const {
-    CsrMatrix a;
+  // K in hypre's numbering as compressed rows of ours, written into `a` (its buffers reused when large enough).
+  void in_hypre_order(const Eigen::SparseMatrix<double>& K, CsrMatrix& a) const {
     a.rows = a.cols = int(n);
     a.outer.resize(size_t(n) + 1), a.inner.resize(size_t(K.nonZeros())), a.value.resize(size_t(K.nonZeros()));
     write_in_hypre_order(K, a.outer.data(), a.inner.data(), a.value.data(), false);
-    return a;
   }
   // K in hypre's numbering as hypre's own matrix, its arrays written here by all the threads, straight from K:
   // hypre's assembly (HYPRE_IJMatrixSetValues) copies row by row on one core, from a copy of K in the new
@@ -276,7 +275,8 @@ bool AmgPreconditioner::matches_hypre_assembly(const Eigen::SparseMatrix<double>
   const Impl& m = *impl_;
   if (!m.A || K.rows() != m.n) return false;
   const Eigen::Index n = m.n;
-  const CsrMatrix A0 = m.in_hypre_order(K);
+  CsrMatrix A0;
+  m.in_hypre_order(K, A0);
   std::vector<HYPRE_Int> row_sizes(static_cast<size_t>(n)), offd(static_cast<size_t>(n), 0);
   for (Eigen::Index r = 0; r < n; ++r) row_sizes[size_t(r)] = A0.outer[size_t(r) + 1] - A0.outer[size_t(r)];
   HYPRE_IJMatrix ij = nullptr;
@@ -312,18 +312,14 @@ bool AmgPreconditioner::refresh(const Eigen::SparseMatrix<double>& K) {
     for (const auto& p : P) m.transposed.push_back(transpose(p));
   if (m.A) {
     // The set-up's K in hypre's matrix (ours: hypre's destroy frees the levels below it only), which a refreshed
-    // hierarchy does not use, freed before the new K's copy is made: two of them took 40 million entries more.
+    // hierarchy does not use, freed before the new K's copy is made, so that the two are never held at once.
     hypre_ParAMGDataAArray(data)[0] = nullptr;
     hypre_ParCSRMatrixDestroy(m.A), m.A = nullptr;
   }
   // K in hypre's numbering, written over the last refresh's copy (its buffers reused: fresh ones for 40 million
   // entries cost their pages' first faults at every refresh).
   m.refreshed.resize(P.size() + 1);
-  CsrMatrix& finest = m.refreshed[0];
-  finest.rows = finest.cols = int(m.n);
-  finest.outer.resize(size_t(m.n) + 1);
-  finest.inner.resize(size_t(K.nonZeros())), finest.value.resize(size_t(K.nonZeros()));
-  m.write_in_hypre_order(K, finest.outer.data(), finest.inner.data(), finest.value.data(), false);
+  m.in_hypre_order(K, m.refreshed[0]);
   for (size_t l = 0; l < P.size(); ++l)
     m.refreshed[l + 1] = galerkin_product(m.refreshed[l].ref(), P[l], m.transposed[l].ref());
   std::vector<ChebyshevVCycle::CsrView> A;

@@ -33,6 +33,19 @@ struct CsrMatrix {  // compressed rows, owned
   CsrRef ref() const { return {rows, cols, nonzeros(), outer.data(), inner.data(), value.data()}; }
 };
 
+// Sorts entries [start, end) of a row by column, each value kept with its column (the columns are distinct). order
+// and sorted are the caller's scratch, reused from row to row.
+inline void sort_row(int* inner, double* value, size_t start, size_t end, std::vector<size_t>& order,
+                     std::vector<double>& sorted) {
+  order.resize(end - start);
+  std::iota(order.begin(), order.end(), start);
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return inner[a] < inner[b]; });
+  sorted.resize(order.size());
+  for (size_t e = 0; e < order.size(); ++e) sorted[e] = value[order[e]];
+  std::sort(inner + start, inner + end);
+  std::copy(sorted.begin(), sorted.end(), value + start);
+}
+
 // C = X Y.
 inline CsrMatrix multiply(const CsrRef& x, const CsrRef& y) {
   const int x_rows = x.rows, y_cols = y.cols;
@@ -61,7 +74,8 @@ inline CsrMatrix multiply(const CsrRef& x, const CsrRef& y) {
   // row through the columns it named).
 #pragma omp parallel
   {
-    std::vector<int> at(size_t(y_cols), -1), order;
+    std::vector<int> at(size_t(y_cols), -1);
+    std::vector<size_t> order;
     std::vector<double> sorted;
 #pragma omp for schedule(dynamic, 256)
     for (int i = 0; i < x_rows; ++i) {
@@ -76,14 +90,7 @@ inline CsrMatrix multiply(const CsrRef& x, const CsrRef& y) {
         }
       }
       for (int e = start; e < end; ++e) at[size_t(c.inner[size_t(e)])] = -1;
-      order.resize(size_t(end - start));
-      std::iota(order.begin(), order.end(), start);
-      std::sort(order.begin(), order.end(), [&](int a, int b) { return c.inner[size_t(a)] < c.inner[size_t(b)]; });
-      // Values in their columns' order; the columns (distinct) then sort to that same order.
-      sorted.resize(order.size());
-      for (size_t e = 0; e < order.size(); ++e) sorted[e] = c.value[size_t(order[e])];
-      std::sort(c.inner.begin() + start, c.inner.begin() + end);
-      std::copy(sorted.begin(), sorted.end(), c.value.begin() + start);
+      sort_row(c.inner.data(), c.value.data(), size_t(start), size_t(end), order, sorted);
     }
   }
   return c;
@@ -127,7 +134,8 @@ inline CsrMatrix galerkin_product(const CsrRef& a, const CsrRef& p, const CsrRef
     const int me = omp_get_thread_num();
     std::vector<int>& inner = inner_of[size_t(me)];
     std::vector<double>& value = value_of[size_t(me)];
-    std::vector<int> at(size_t(coarse), -1), order;
+    std::vector<int> at(size_t(coarse), -1);
+    std::vector<size_t> order;
     std::vector<double> sorted;
 #pragma omp for schedule(dynamic, 64)
     for (int I = 0; I < coarse; ++I) {
@@ -147,13 +155,7 @@ inline CsrMatrix galerkin_product(const CsrRef& a, const CsrRef& p, const CsrRef
       }
       const size_t end = inner.size();
       for (size_t e = start; e < end; ++e) at[size_t(inner[e])] = -1;
-      order.resize(end - start);
-      std::iota(order.begin(), order.end(), start);
-      std::sort(order.begin(), order.end(), [&](size_t x, size_t y) { return inner[x] < inner[y]; });
-      sorted.resize(order.size());
-      for (size_t e = 0; e < order.size(); ++e) sorted[e] = value[order[e]];
-      std::sort(inner.begin() + long(start), inner.end());
-      std::copy(sorted.begin(), sorted.end(), value.begin() + long(start));
+      sort_row(inner.data(), value.data(), start, end, order, sorted);
       thread_of[size_t(I)] = me, start_in_thread[size_t(I)] = int(start), length[size_t(I)] = int(end - start);
     }
   }
